@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.16)
+project(mixedloop VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Kinematic and dynamic analysis of mixed-loop robots")
+
+if(NOT DEFINED PROJECT_IS_TOP_LEVEL)  # CMake < 3.21
+  string(COMPARE EQUAL "${CMAKE_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}" PROJECT_IS_TOP_LEVEL)
+endif()
+
+option(MIXEDLOOP_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
+option(MIXEDLOOP_BUILD_APPS "Build the mlrobot command" ${PROJECT_IS_TOP_LEVEL})
+option(MIXEDLOOP_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" OFF)
+option(MIXEDLOOP_INSTALL "Generate the install rules" ${PROJECT_IS_TOP_LEVEL})
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES AND PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(tinyxml2 REQUIRED)
+
+file(GLOB MIXEDLOOP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(mixedloop STATIC ${MIXEDLOOP_SOURCES})
+add_library(mixedloop::mixedloop ALIAS mixedloop)
+set_target_properties(mixedloop PROPERTIES EXPORT_NAME mixedloop POSITION_INDEPENDENT_CODE ON)
+target_compile_features(mixedloop PUBLIC cxx_std_17)
+target_include_directories(mixedloop PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(mixedloop
+  PUBLIC Eigen3::Eigen
+  PRIVATE nlohmann_json::nlohmann_json urdfdom::urdfdom_model tinyxml2::tinyxml2)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(mixedloop PRIVATE -Wall -Wextra -Wpedantic)
+endif()
+
+if(MIXEDLOOP_BUILD_APPS)
+  add_subdirectory(apps/mlrobot)
+endif()
+
+if(MIXEDLOOP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(MIXEDLOOP_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+
+if(MIXEDLOOP_INSTALL)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  install(TARGETS mixedloop EXPORT mixedloopTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY include/mixedloop DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT mixedloopTargets NAMESPACE mixedloop::
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mixedloop)
+  configure_package_config_file(cmake/mixedloopConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/mixedloopConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mixedloop)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/mixedloopConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/mixedloopConfig.cmake
+                ${CMAKE_CURRENT_BINARY_DIR}/mixedloopConfigVersion.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mixedloop)
+  if(MIXEDLOOP_BUILD_APPS)
+    install(TARGETS mlrobot RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endif()

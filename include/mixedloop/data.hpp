@@ -1,0 +1,110 @@
+#pragma once
+// The workspace of the algorithms for one Model: everything sized in the constructor, so that the
+// per-step functions never allocate.
+
+#include <mixedloop/model.hpp>
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
+
+#include <vector>
+
+namespace mixedloop {
+
+enum class SolveStatus {
+  Ok,
+  NoConvergence,  ///< the loop did not close within the iteration limit
+  DeadPoint,      ///< the loop Jacobian lost rank (sigma_min / sigma_max below the tolerance)
+};
+
+inline const char* toString(SolveStatus s)
+{
+  switch (s) {
+    case SolveStatus::Ok: return "ok";
+    case SolveStatus::NoConvergence: return "no convergence";
+    case SolveStatus::DeadPoint: return "dead point";
+  }
+  return "?";
+}
+
+/// Position solve report of one loop on the last step.
+template <typename S> struct LoopReportTpl {
+  int iterations = 0;
+  S residual = S(0);   ///< norm of (translation, L * rotation vector) of the loop transform
+  S sigma_min = S(0);  ///< smallest singular value of the group's scaled J_u over the largest
+};
+
+/// Workspace of one loop group: the scaled loop Jacobian and its factorization. Rows of loop l are
+/// (translation / L, rotation), columns of prismatic variables are multiplied by L, with L the
+/// group's length scale, so that the system and its singular values do not depend on units.
+template <typename S> struct GroupDataTpl {
+  using MatrixX = MatrixXTpl<S>;
+  using VectorX = VectorXTpl<S>;
+
+  S scale = S(1);
+  MatrixX Ju;      ///< rows x unknowns
+  MatrixX Jd;      ///< rows x driven
+  VectorX rhs;     ///< rows
+  VectorX x;       ///< unknowns
+  VectorX xd;      ///< driven values, scaled
+  VectorX work;    ///< Householder workspace
+  MatrixX R;       ///< unknowns x unknowns: the triangular factor, for its singular values
+  Eigen::ColPivHouseholderQR<MatrixX> qr;
+  Eigen::JacobiSVD<MatrixX> svd;
+
+  GroupDataTpl(int rows, int nu, int nd)
+      : Ju(MatrixX::Zero(rows, nu)),
+        Jd(MatrixX::Zero(rows, nd)),
+        rhs(VectorX::Zero(rows)),
+        x(VectorX::Zero(nu)),
+        xd(VectorX::Zero(nd)),
+        work(VectorX::Zero(std::max(1, std::max(rows, nu)))),
+        R(MatrixX::Zero(nu, nu)),
+        qr(rows, nu),
+        svd(nu, nu)
+  {
+  }
+};
+
+template <typename S> struct DataTpl {
+  using Scalar = S;
+  using Vector3 = Vector3Tpl<S>;
+  using Vector6 = Vector6Tpl<S>;
+  using Transform = TransformTpl<S>;
+
+  std::vector<Transform> oMi;  ///< per link: 0_T_i, the link frame in the base frame
+  std::vector<Transform> oMj;  ///< per joint: 0_T_parent * pre * Motion(q), the moving joint frame
+  std::vector<Vector6> axis;   ///< per variable: the unit twist of its joint axis, base frame
+  std::vector<Vector6> v;      ///< per link: spatial velocity (v at the base origin, w), base frame
+  std::vector<Vector6> a;      ///< per link: spatial acceleration, base frame
+  std::vector<GroupDataTpl<S>> groups;
+  std::vector<LoopReportTpl<S>> loops;
+  std::vector<Vector3> point_position;      ///< per point, base frame
+  std::vector<Vector3> point_velocity;      ///< per point, base frame
+  std::vector<Vector3> point_acceleration;  ///< per point, base frame
+
+  explicit DataTpl(const ModelTpl<S>& model)
+      : oMi(model.links.size(), Transform::Identity()),
+        oMj(model.joints.size(), Transform::Identity()),
+        axis(model.variables.size(), Vector6::Zero()),
+        v(model.links.size(), Vector6::Zero()),
+        a(model.links.size(), Vector6::Zero()),
+        loops(model.loops.size()),
+        point_position(model.points.size(), Vector3::Zero()),
+        point_velocity(model.points.size(), Vector3::Zero()),
+        point_acceleration(model.points.size(), Vector3::Zero())
+  {
+    groups.reserve(model.groups.size());
+    for (const auto& g : model.groups) {
+      groups.emplace_back(g.rows(), static_cast<int>(g.unknowns.size()),
+                          static_cast<int>(g.driven.size()));
+      S scale = S(0);
+      for (int l : g.loops) scale = std::max(scale, model.loops[static_cast<std::size_t>(l)].length_scale);
+      groups.back().scale = scale > S(0) ? scale : S(1);
+    }
+  }
+};
+
+using Data = DataTpl<double>;
+
+}  // namespace mixedloop

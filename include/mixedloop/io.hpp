@@ -1,0 +1,71 @@
+#pragma once
+// The compiled part of the library: run configurations (JSON schema "mlrobot": 1, robots inline
+// or from URDF), the step tables (CSV), and the step loop that joins them. Everything here works in
+// double. Errors in files throw InputError whose message is "FILE: element: what".
+
+#include <mixedloop/data.hpp>
+#include <mixedloop/loop_closure.hpp>
+#include <mixedloop/model.hpp>
+#include <mixedloop/model_builder.hpp>
+#include <mixedloop/motion.hpp>
+
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace mixedloop {
+
+enum class AngleUnit { Radian, Degree };
+enum class OutputFrame { Base, Link };
+
+struct Units {
+  std::string length = "m";
+  AngleUnit angle = AngleUnit::Radian;
+  /// Factor from the file's angle unit to radians.
+  double toRadians() const { return angle == AngleUnit::Degree ? 3.14159265358979323846 / 180.0 : 1.0; }
+};
+
+/// Everything `mlrobot run` needs, validated.
+struct RunConfig {
+  std::string path;  ///< the configuration file, as given
+  std::string name;
+  Units units;
+  Model model;
+  std::vector<DrivenMotion> motion;  ///< radians / lengths
+  int steps = 1;
+  VectorX q_start;  ///< size nv: step-1 estimates of the unknowns (zero by default)
+  SolverSettings solver;
+  std::string output_directory = "out";
+  OutputFrame output_frame = OutputFrame::Base;
+};
+
+/// Reads and validates a run configuration. Throws InputError ("FILE: joints[3].dh.a: ...").
+RunConfig loadRunConfig(const std::string& path);
+
+/// The same from JSON text; `path` names the file in messages and `base_dir` resolves `robot`.
+RunConfig parseRunConfig(const std::string& json_text, const std::string& path,
+                         const std::string& base_dir);
+
+/// Reads a URDF robot (links, inertials, joints, URDF+ <loop> and <loop_joint> elements) into a
+/// builder whose ground is the URDF's root link. Throws InputError naming the file and element.
+ModelBuilder loadUrdfBuilder(const std::string& urdf_path);
+
+/// Human-readable topology: tree, loops, driven and unknown variables, mobility (`mlrobot check`).
+std::string describeTopology(const RunConfig& config);
+
+/// What a run did.
+struct RunOutcome {
+  int steps_completed = 0;        ///< complete steps written
+  LoopClosureResult failure;      ///< status Ok when every step completed
+  int failed_step = 0;            ///< the step that failed (0 if none)
+  MobilityReport mobility;        ///< the check on step 1
+  std::string message;            ///< what went wrong, naming the step and the loop
+  bool ok() const { return failure.status == SolveStatus::Ok && mobility.kind == MobilityReport::Kind::Ok; }
+};
+
+/// Runs every step and writes the step tables into `output_directory` (created if missing).
+/// A mobility failure throws InputError (invalid input); a numerical failure stops the run, keeps
+/// the complete steps before it and is reported in the outcome.
+RunOutcome runAnalysis(const RunConfig& config, const std::string& output_directory);
+
+}  // namespace mixedloop

@@ -1,0 +1,130 @@
+#pragma once
+// Forward kinematics of the spanning tree: link placements (thesis eq. 32-33), spatial velocities
+// and accelerations of the links (the thesis's dT/dt and d2T/dt2, eq. 35-41, in twist form), and
+// the position, velocity and acceleration of points of interest (eq. 32-38).
+
+#include <mixedloop/data.hpp>
+
+#include <cassert>
+
+namespace mixedloop {
+
+/// Motion(q) of a joint: Rz(theta) * Tz(s).
+template <typename S, typename VecQ>
+TransformTpl<S> jointMotion(const JointTpl<S>& j, const Eigen::MatrixBase<VecQ>& q)
+{
+  TransformTpl<S> m = TransformTpl<S>::Identity();
+  if (j.var_theta >= 0) m = spatial::rotZ<S>(q[j.var_theta]);
+  if (j.var_s >= 0) m.translation().z() = q[j.var_s];
+  return m;
+}
+
+/// Reads q; fills data.oMi (every link), data.oMj (every joint, cut joints included) and
+/// data.axis (the base-frame unit twist of every variable).
+template <typename S, typename VecQ>
+void updatePlacements(const ModelTpl<S>& model, DataTpl<S>& data, const Eigen::MatrixBase<VecQ>& q)
+{
+  assert(q.size() == model.nv());
+  data.oMi[0].setIdentity();
+  auto place = [&](int ji) {
+    const auto& j = model.joints[static_cast<std::size_t>(ji)];
+    TransformTpl<S>& f = data.oMj[static_cast<std::size_t>(ji)];
+    f = data.oMi[static_cast<std::size_t>(j.parent)] * j.pre * jointMotion(j, q);
+    const Vector3Tpl<S> z = f.linear().col(2);
+    if (j.var_theta >= 0) {
+      auto& xi = data.axis[static_cast<std::size_t>(j.var_theta)];
+      xi.template head<3>() = f.translation().cross(z);
+      xi.template tail<3>() = z;
+    }
+    if (j.var_s >= 0) {
+      auto& xi = data.axis[static_cast<std::size_t>(j.var_s)];
+      xi.template head<3>() = z;
+      xi.template tail<3>().setZero();
+    }
+    return f;
+  };
+  for (int ji : model.tree_order) {
+    const TransformTpl<S>& f = place(ji);
+    data.oMi[static_cast<std::size_t>(model.joints[static_cast<std::size_t>(ji)].child)] =
+        f * model.joints[static_cast<std::size_t>(ji)].post;
+  }
+  for (const auto& loop : model.loops) place(loop.cut_joint);
+}
+
+/// Reads qd and data.axis; fills data.v: V_child = V_parent + sum(axis * qd).
+template <typename S, typename VecQ>
+void updateVelocities(const ModelTpl<S>& model, DataTpl<S>& data, const Eigen::MatrixBase<VecQ>& qd)
+{
+  data.v[0].setZero();
+  for (int ji : model.tree_order) {
+    const auto& j = model.joints[static_cast<std::size_t>(ji)];
+    Vector6Tpl<S> vc = data.v[static_cast<std::size_t>(j.parent)];
+    for (int var : {j.var_theta, j.var_s})
+      if (var >= 0) vc += data.axis[static_cast<std::size_t>(var)] * qd[var];
+    data.v[static_cast<std::size_t>(j.child)] = vc;
+  }
+}
+
+/// Reads qd, qdd, data.axis and data.v; fills data.a:
+/// A_child = A_parent + sum(axis * qdd + [V_parent, axis] * qd).
+template <typename S, typename VecQ, typename VecQdd>
+void updateAccelerations(const ModelTpl<S>& model, DataTpl<S>& data,
+                         const Eigen::MatrixBase<VecQ>& qd, const Eigen::MatrixBase<VecQdd>& qdd)
+{
+  data.a[0].setZero();
+  for (int ji : model.tree_order) {
+    const auto& j = model.joints[static_cast<std::size_t>(ji)];
+    const Vector6Tpl<S>& vp = data.v[static_cast<std::size_t>(j.parent)];
+    Vector6Tpl<S> ac = data.a[static_cast<std::size_t>(j.parent)];
+    for (int var : {j.var_theta, j.var_s})
+      if (var >= 0) {
+        const auto& xi = data.axis[static_cast<std::size_t>(var)];
+        ac += xi * qdd[var] + spatial::bracket<S>(vp, xi) * qd[var];
+      }
+    data.a[static_cast<std::size_t>(j.child)] = ac;
+  }
+}
+
+/// Velocity of the material point of a link at base-frame position x.
+template <typename S>
+Vector3Tpl<S> pointVelocity(const Vector6Tpl<S>& v, const Vector3Tpl<S>& x)
+{
+  return v.template head<3>() + v.template tail<3>().cross(x);
+}
+
+/// Acceleration of the material point at base-frame position x with velocity vx:
+/// a = a_s + alpha x x + w x vx.
+template <typename S>
+Vector3Tpl<S> pointAcceleration(const Vector6Tpl<S>& v, const Vector6Tpl<S>& a,
+                                const Vector3Tpl<S>& x, const Vector3Tpl<S>& vx)
+{
+  return a.template head<3>() + a.template tail<3>().cross(x) + v.template tail<3>().cross(vx);
+}
+
+/// Reads data.oMi, data.v, data.a; fills the position, velocity and acceleration of every point.
+template <typename S> void updatePoints(const ModelTpl<S>& model, DataTpl<S>& data)
+{
+  for (std::size_t i = 0; i < model.points.size(); ++i) {
+    const auto& p = model.points[i];
+    const auto l = static_cast<std::size_t>(p.link);
+    const Vector3Tpl<S> x = data.oMi[l] * p.position;
+    const Vector3Tpl<S> vx = pointVelocity<S>(data.v[l], x);
+    data.point_position[i] = x;
+    data.point_velocity[i] = vx;
+    data.point_acceleration[i] = pointAcceleration<S>(data.v[l], data.a[l], x, vx);
+  }
+}
+
+/// Angular velocity of a link in the base frame.
+template <typename S> Vector3Tpl<S> angularVelocity(const DataTpl<S>& data, int link)
+{
+  return data.v[static_cast<std::size_t>(link)].template tail<3>();
+}
+
+/// Angular acceleration of a link in the base frame.
+template <typename S> Vector3Tpl<S> angularAcceleration(const DataTpl<S>& data, int link)
+{
+  return data.a[static_cast<std::size_t>(link)].template tail<3>();
+}
+
+}  // namespace mixedloop

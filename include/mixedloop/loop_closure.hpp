@@ -1,0 +1,319 @@
+#pragma once
+// Loop closure: position analysis of the loops by Newton iteration on the matrix loop equation
+// (thesis eq. 2-20, after Uicker, Denavit and Hartenberg), then their velocity (eq. 21-28) and
+// acceleration (eq. 29-30, Appendix A) on the same Jacobian and factorization.
+//
+// For the loop closed by cut joint c from link p to link k, E = k_T_0 * 0_T_p * pre_c *
+// Motion_c(q_c) * post_c must be the identity. A change dq_j of a loop variable changes E by
+// hat(+-Ad(k_T_0) xi_j) E dq_j, xi_j the base-frame twist of its axis: near E = I these are the
+// thesis's B_j matrices (eq. 15, 22) as 6-vectors, and the columns of the loop Jacobian. The
+// residual is (translation, rotation vector) of E. Velocity: J_u qd_u = -J_d qd_d. Acceleration:
+// J_u qdd_u = -J_d qdd_d - b, with b = sum of +-[V_parent(j), xi_j] qd_j (the velocity-product
+// terms of the twice differentiated loop equation).
+
+#include <mixedloop/kinematics.hpp>
+
+#include <limits>
+
+namespace mixedloop {
+
+template <typename S> struct SolverSettingsTpl {
+  /// Convergence: norm of the scaled residual (translation / L, rotation vector).
+  S tolerance = std::max(S(1e-12), S(100) * std::numeric_limits<S>::epsilon());
+  int max_iterations = 50;
+  /// Dead point: sigma_min / sigma_max of the scaled J_u below this.
+  S dead_point_tolerance = S(1e-6);
+};
+
+template <typename S> struct LoopClosureResultTpl {
+  SolveStatus status = SolveStatus::Ok;
+  int group = -1;  ///< the group that failed (-1 when all closed)
+  int loop = -1;   ///< a loop of that group
+  int iterations = 0;
+  S residual = S(0);
+  S sigma_min = S(0);
+  explicit operator bool() const { return status == SolveStatus::Ok; }
+};
+
+using SolverSettings = SolverSettingsTpl<double>;
+using LoopClosureResult = LoopClosureResultTpl<double>;
+
+namespace detail {
+
+/// Least-squares solve with a computed ColPivHouseholderQR, in place, without allocating:
+/// `c` (rows) is overwritten, `x` (cols) receives the basic solution over the numerical rank.
+template <typename QR, typename C, typename X, typename W>
+void qrSolveInPlace(const QR& qr, C& c, X& x, W& work)
+{
+  const auto& m = qr.matrixQR();
+  const Eigen::Index rows = m.rows();
+  const Eigen::Index rank = qr.rank();
+  for (Eigen::Index i = 0; i < rank; ++i) {
+    auto tail = c.tail(rows - i);
+    tail.applyHouseholderOnTheLeft(m.col(i).tail(rows - i - 1), qr.hCoeffs().coeff(i),
+                                   work.data());
+  }
+  m.topLeftCorner(rank, rank).template triangularView<Eigen::Upper>().solveInPlace(c.head(rank));
+  x.setZero();
+  const auto& perm = qr.colsPermutation().indices();
+  for (Eigen::Index i = 0; i < rank; ++i) x.coeffRef(perm.coeff(i)) = c.coeff(i);
+}
+
+/// Residual of one loop into rows [6 li, 6 li + 6) of g.rhs (scaled); returns its unscaled norm.
+template <typename S>
+S loopResidual(const ModelTpl<S>& model, const DataTpl<S>& data, const LoopTpl<S>& loop,
+               GroupDataTpl<S>& g, int li)
+{
+  const auto& cut = model.joints[static_cast<std::size_t>(loop.cut_joint)];
+  const TransformTpl<S> e = data.oMi[static_cast<std::size_t>(loop.child_link)].inverse() *
+                            data.oMj[static_cast<std::size_t>(loop.cut_joint)] * cut.post;
+  const Vector3Tpl<S> t = e.translation();
+  const Vector3Tpl<S> w = spatial::logSO3<S>(e.linear());
+  g.rhs.template segment<3>(6 * li) = t / g.scale;
+  g.rhs.template segment<3>(6 * li + 3) = w;
+  return std::sqrt(t.squaredNorm() + g.scale * g.scale * w.squaredNorm());
+}
+
+/// Scaled loop-frame column of variable `var` with sign `sign`, from a base-frame twist.
+template <typename S>
+Vector6Tpl<S> loopColumn(const ModelTpl<S>& model, const TransformTpl<S>& k_T_0,
+                         const GroupDataTpl<S>& g, int var, int sign, const Vector6Tpl<S>& xi)
+{
+  Vector6Tpl<S> col = spatial::adjoint<S>(k_T_0, xi) * S(sign);
+  col.template head<3>() /= g.scale;
+  if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) col *= g.scale;
+  return col;
+}
+
+template <typename V> int indexIn(const V& v, int x)
+{
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (v[i] == x) return static_cast<int>(i);
+  return -1;
+}
+
+/// Fills g.Ju and g.Jd of group gi from data.oMi and data.axis.
+template <typename S>
+void buildGroupJacobian(const ModelTpl<S>& model, const DataTpl<S>& data, int gi,
+                        GroupDataTpl<S>& g)
+{
+  const LoopGroup& mg = model.groups[static_cast<std::size_t>(gi)];
+  g.Ju.setZero();
+  g.Jd.setZero();
+  for (std::size_t li = 0; li < mg.loops.size(); ++li) {
+    const auto& loop = model.loops[static_cast<std::size_t>(mg.loops[li])];
+    const TransformTpl<S> k_T_0 = data.oMi[static_cast<std::size_t>(loop.child_link)].inverse();
+    for (std::size_t vi = 0; vi < loop.variables.size(); ++vi) {
+      const int var = loop.variables[vi];
+      const Vector6Tpl<S> col = loopColumn(model, k_T_0, g, var, loop.variable_signs[vi],
+                                           data.axis[static_cast<std::size_t>(var)]);
+      const auto& mv = model.variables[static_cast<std::size_t>(var)];
+      if (mv.driven)
+        g.Jd.col(indexIn(mg.driven, var)).template segment<6>(6 * static_cast<Eigen::Index>(li)) += col;
+      else
+        g.Ju.col(indexIn(mg.unknowns, var)).template segment<6>(6 * static_cast<Eigen::Index>(li)) += col;
+    }
+  }
+}
+
+/// sigma_min / sigma_max of the factorized J_u, from its triangular factor.
+template <typename S> S sigmaRatio(GroupDataTpl<S>& g)
+{
+  const Eigen::Index n = g.R.rows();
+  if (n == 0) return S(1);
+  const Eigen::Index rows = g.qr.matrixQR().rows();
+  g.R.setZero();
+  const Eigen::Index m = std::min(rows, n);
+  g.R.topRows(m) = g.qr.matrixQR().topRows(m).template triangularView<Eigen::Upper>();
+  g.svd.compute(g.R);
+  const auto& sv = g.svd.singularValues();
+  const S smax = sv.coeff(0);
+  if (!(smax > S(0))) return S(0);
+  return sv.coeff(n - 1) / smax;
+}
+
+}  // namespace detail
+
+/// Closes every loop: Newton iteration on the unknown entries of q, starting from the values in
+/// q (the previous step, or the estimates). Reads the driven entries of q; writes the unknown
+/// ones; leaves data.oMi, data.oMj, data.axis at the solution and every group's factorization of
+/// J_u ready for solveLoopVelocity and solveLoopAcceleration. Fills data.loops.
+template <typename S, typename VecQ>
+[[nodiscard]] LoopClosureResultTpl<S> solveLoopClosure(const ModelTpl<S>& model, DataTpl<S>& data,
+                                                       Eigen::MatrixBase<VecQ>& q,
+                                                       const SolverSettingsTpl<S>& settings = {})
+{
+  LoopClosureResultTpl<S> result;
+  updatePlacements(model, data, q);
+  for (int gi = 0; gi < static_cast<int>(model.groups.size()); ++gi) {
+    const LoopGroup& mg = model.groups[static_cast<std::size_t>(gi)];
+    GroupDataTpl<S>& g = data.groups[static_cast<std::size_t>(gi)];
+    int it = 0;
+    bool converged = false;
+    for (;; ++it) {
+      S worst = S(0);
+      for (std::size_t li = 0; li < mg.loops.size(); ++li) {
+        const int l = mg.loops[li];
+        const S r = detail::loopResidual(model, data, model.loops[static_cast<std::size_t>(l)], g,
+                                         static_cast<int>(li));
+        data.loops[static_cast<std::size_t>(l)].residual = r;
+        worst = std::max(worst, r);
+      }
+      detail::buildGroupJacobian(model, data, gi, g);
+      g.qr.compute(g.Ju);
+      const S scaled = g.rhs.norm();
+      if (!(scaled == scaled)) break;  // NaN: diverged
+      if (scaled <= settings.tolerance) {
+        converged = true;
+        break;
+      }
+      if (it >= settings.max_iterations) break;
+      g.rhs = -g.rhs;
+      detail::qrSolveInPlace(g.qr, g.rhs, g.x, g.work);
+      for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
+        const int var = mg.unknowns[ui];
+        S dq = g.x.coeff(static_cast<Eigen::Index>(ui));
+        if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) dq *= g.scale;
+        q[var] += dq;
+      }
+      updatePlacements(model, data, q);
+      (void)worst;
+    }
+    const S sigma = detail::sigmaRatio(g);
+    for (int l : mg.loops) {
+      data.loops[static_cast<std::size_t>(l)].iterations = it;
+      data.loops[static_cast<std::size_t>(l)].sigma_min = sigma;
+    }
+    if (result.status == SolveStatus::Ok) {
+      SolveStatus st = SolveStatus::Ok;
+      if (!converged)
+        st = SolveStatus::NoConvergence;
+      else if (sigma < settings.dead_point_tolerance)
+        st = SolveStatus::DeadPoint;
+      if (st != SolveStatus::Ok) {
+        result.status = st;
+        result.group = gi;
+        result.loop = mg.loops.front();
+        result.iterations = it;
+        result.residual = data.loops[static_cast<std::size_t>(mg.loops.front())].residual;
+        for (int l : mg.loops)
+          result.residual = std::max(result.residual, data.loops[static_cast<std::size_t>(l)].residual);
+        result.sigma_min = sigma;
+      }
+    }
+    result.iterations = std::max(result.iterations, it);
+  }
+  return result;
+}
+
+/// Solves the unknown loop velocities: J_u qd_u = -J_d qd_d. Needs solveLoopClosure at the same
+/// q; reads the driven entries of qd, writes the unknown ones.
+template <typename S, typename VecQd>
+void solveLoopVelocity(const ModelTpl<S>& model, DataTpl<S>& data, Eigen::MatrixBase<VecQd>& qd)
+{
+  for (std::size_t gi = 0; gi < model.groups.size(); ++gi) {
+    const LoopGroup& mg = model.groups[gi];
+    GroupDataTpl<S>& g = data.groups[gi];
+    for (std::size_t di = 0; di < mg.driven.size(); ++di) {
+      const int var = mg.driven[di];
+      S x = qd[var];
+      if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) x /= g.scale;
+      g.xd.coeffRef(static_cast<Eigen::Index>(di)) = x;
+    }
+    g.rhs.noalias() = -g.Jd * g.xd;
+    detail::qrSolveInPlace(g.qr, g.rhs, g.x, g.work);
+    for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
+      const int var = mg.unknowns[ui];
+      S x = g.x.coeff(static_cast<Eigen::Index>(ui));
+      if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) x *= g.scale;
+      qd[var] = x;
+    }
+  }
+}
+
+/// Solves the unknown loop accelerations: J_u qdd_u = -J_d qdd_d - b(q, qd). Needs
+/// solveLoopClosure at the same q and updateVelocities with the complete qd; reads the driven
+/// entries of qdd, writes the unknown ones.
+template <typename S, typename VecQd, typename VecQdd>
+void solveLoopAcceleration(const ModelTpl<S>& model, DataTpl<S>& data,
+                           const Eigen::MatrixBase<VecQd>& qd, Eigen::MatrixBase<VecQdd>& qdd)
+{
+  for (std::size_t gi = 0; gi < model.groups.size(); ++gi) {
+    const LoopGroup& mg = model.groups[gi];
+    GroupDataTpl<S>& g = data.groups[gi];
+    for (std::size_t di = 0; di < mg.driven.size(); ++di) {
+      const int var = mg.driven[di];
+      S x = qdd[var];
+      if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) x /= g.scale;
+      g.xd.coeffRef(static_cast<Eigen::Index>(di)) = x;
+    }
+    g.rhs.noalias() = -g.Jd * g.xd;
+    for (std::size_t li = 0; li < mg.loops.size(); ++li) {
+      const auto& loop = model.loops[static_cast<std::size_t>(mg.loops[li])];
+      const TransformTpl<S> k_T_0 = data.oMi[static_cast<std::size_t>(loop.child_link)].inverse();
+      Vector6Tpl<S> b = Vector6Tpl<S>::Zero();
+      for (std::size_t vi = 0; vi < loop.variables.size(); ++vi) {
+        const int var = loop.variables[vi];
+        const auto& j = model.joints[static_cast<std::size_t>(model.variables[static_cast<std::size_t>(var)].joint)];
+        b += S(loop.variable_signs[vi]) *
+             spatial::bracket<S>(data.v[static_cast<std::size_t>(j.parent)],
+                                 data.axis[static_cast<std::size_t>(var)]) *
+             qd[var];
+      }
+      Vector6Tpl<S> bk = spatial::adjoint<S>(k_T_0, b);
+      bk.template head<3>() /= g.scale;
+      g.rhs.template segment<6>(6 * static_cast<Eigen::Index>(li)) -= bk;
+    }
+    detail::qrSolveInPlace(g.qr, g.rhs, g.x, g.work);
+    for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
+      const int var = mg.unknowns[ui];
+      S x = g.x.coeff(static_cast<Eigen::Index>(ui));
+      if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) x *= g.scale;
+      qdd[var] = x;
+    }
+  }
+}
+
+/// Mobility of the loops at configuration q (not on the hot path; allocates).
+struct MobilityReport {
+  enum class Kind { Ok, UnderDetermined, OverDetermined };
+  Kind kind = Kind::Ok;
+  int group = -1;
+  int unknowns = 0;      ///< columns of the group's J_u
+  int rank_unknown = 0;  ///< rank of J_u
+  int rank_all = 0;      ///< rank of [J_u J_d]
+  explicit operator bool() const { return kind == Kind::Ok; }
+};
+
+/// Checks that every loop group's J_u has full column rank (else the unknowns are not determined
+/// by the loop) and that the driven columns add no rank (else the driven motion violates the loop),
+/// at q. `rank_tolerance` is relative to the largest pivot.
+template <typename S, typename VecQ>
+MobilityReport checkMobility(const ModelTpl<S>& model, DataTpl<S>& data,
+                             const Eigen::MatrixBase<VecQ>& q, S rank_tolerance = S(1e-9))
+{
+  updatePlacements(model, data, q);
+  for (int gi = 0; gi < static_cast<int>(model.groups.size()); ++gi) {
+    GroupDataTpl<S>& g = data.groups[static_cast<std::size_t>(gi)];
+    detail::buildGroupJacobian(model, data, gi, g);
+    const Eigen::Index nu = g.Ju.cols();
+    MatrixXTpl<S> all(g.Ju.rows(), nu + g.Jd.cols());
+    all << g.Ju, g.Jd;
+    Eigen::ColPivHouseholderQR<MatrixXTpl<S>> qu(g.Ju), qa(all);
+    qu.setThreshold(rank_tolerance);
+    qa.setThreshold(rank_tolerance);
+    MobilityReport r;
+    r.group = gi;
+    r.unknowns = static_cast<int>(nu);
+    r.rank_unknown = nu == 0 ? 0 : static_cast<int>(qu.rank());
+    r.rank_all = all.cols() == 0 ? 0 : static_cast<int>(qa.rank());
+    if (r.rank_unknown < nu)
+      r.kind = MobilityReport::Kind::UnderDetermined;
+    else if (r.rank_all > r.rank_unknown)
+      r.kind = MobilityReport::Kind::OverDetermined;
+    if (!r) return r;
+  }
+  return {};
+}
+
+}  // namespace mixedloop

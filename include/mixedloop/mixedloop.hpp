@@ -1,0 +1,13 @@
+#pragma once
+// The whole public API of mixedloop.
+
+#include <mixedloop/analysis.hpp>
+#include <mixedloop/data.hpp>
+#include <mixedloop/errors.hpp>
+#include <mixedloop/kinematics.hpp>
+#include <mixedloop/loop_closure.hpp>
+#include <mixedloop/model.hpp>
+#include <mixedloop/model_builder.hpp>
+#include <mixedloop/motion.hpp>
+#include <mixedloop/spatial.hpp>
+#include <mixedloop/version.hpp>

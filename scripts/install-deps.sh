@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages that mixedloop needs to build, test and benchmark.
+# Run as root (or through sudo). Does nothing when everything is already installed.
+set -euo pipefail
+packages=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev          # linear algebra, the core's only dependency
+  nlohmann-json3-dev     # JSON run configurations
+  liburdfdom-dev         # URDF robots
+  libtinyxml2-dev        # the URDF+ <loop> elements that urdfdom ignores
+  libcli11-dev           # mlrobot's command line
+  catch2                 # tests
+  liborocos-kdl-dev      # tests only: independent Newton-Euler reference
+  libbenchmark-dev       # benchmarks
+  valgrind               # benchmarks: instruction counts
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
