@@ -151,13 +151,11 @@ template <typename S, typename VecQ>
     int it = 0;
     bool converged = false;
     for (;; ++it) {
-      S worst = S(0);
       for (std::size_t li = 0; li < mg.loops.size(); ++li) {
         const int l = mg.loops[li];
         const S r = detail::loopResidual(model, data, model.loops[static_cast<std::size_t>(l)], g,
                                          static_cast<int>(li));
         data.loops[static_cast<std::size_t>(l)].residual = r;
-        worst = std::max(worst, r);
       }
       detail::buildGroupJacobian(model, data, gi, g);
       g.qr.compute(g.Ju);
@@ -177,7 +175,6 @@ template <typename S, typename VecQ>
         q[var] += dq;
       }
       updatePlacements(model, data, q);
-      (void)worst;
     }
     const S sigma = detail::sigmaRatio(g);
     for (int l : mg.loops) {
@@ -185,11 +182,13 @@ template <typename S, typename VecQ>
       data.loops[static_cast<std::size_t>(l)].sigma_min = sigma;
     }
     if (result.status == SolveStatus::Ok) {
+      // A rank loss is a dead point whether or not Newton reached the tolerance: at an exact fold
+      // it converges only linearly.
       SolveStatus st = SolveStatus::Ok;
-      if (!converged)
-        st = SolveStatus::NoConvergence;
-      else if (sigma < settings.dead_point_tolerance)
+      if (sigma < settings.dead_point_tolerance)
         st = SolveStatus::DeadPoint;
+      else if (!converged)
+        st = SolveStatus::NoConvergence;
       if (st != SolveStatus::Ok) {
         result.status = st;
         result.group = gi;
