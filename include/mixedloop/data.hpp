@@ -66,6 +66,31 @@ template <typename S> struct GroupDataTpl {
   }
 };
 
+/// Workspace of the statics of one loop group: the passive-joint conditions A w = b on the
+/// wrenches w of its cut joints (per loop: force, and moment about the cut joint's origin divided
+/// by the group's length scale), solved for the minimum-norm w through a QR of A^T.
+template <typename S> struct GroupStaticsTpl {
+  using MatrixX = MatrixXTpl<S>;
+  using VectorX = VectorXTpl<S>;
+
+  MatrixX At;   ///< (6 loops) x unknowns: A transposed
+  VectorX b;    ///< unknowns
+  VectorX w;    ///< 6 loops: the scaled cut-joint wrenches
+  VectorX work;
+  std::vector<int> sign;  ///< unknowns x loops, row-major: sign of the unknown's joint in the loop
+  Eigen::ColPivHouseholderQR<MatrixX> qr;
+
+  GroupStaticsTpl(int nu, int nl)
+      : At(MatrixX::Zero(6 * nl, nu)),
+        b(VectorX::Zero(nu)),
+        w(VectorX::Zero(6 * nl)),
+        work(VectorX::Zero(std::max(1, 6 * nl))),
+        sign(static_cast<std::size_t>(nu * nl), 0),
+        qr(6 * nl, nu)
+  {
+  }
+};
+
 template <typename S> struct DataTpl {
   using Scalar = S;
   using Vector3 = Vector3Tpl<S>;
@@ -83,6 +108,16 @@ template <typename S> struct DataTpl {
   std::vector<Vector3> point_velocity;      ///< per point, base frame
   std::vector<Vector3> point_acceleration;  ///< per point, base frame
 
+  // Dynamics (dynamics.hpp). Wrenches are (force, moment); `*0` ones take the moment about the
+  // base origin, so that they pair with the twists above.
+  std::vector<Vector6> net0;      ///< per link: the wrench its joints must apply (inertial - gravity - loads)
+  std::vector<Vector6> joint0;    ///< per joint: wrench of the parent on the child
+  std::vector<Vector6> reaction;  ///< per joint: the same, moment about the joint origin, base frame
+  VectorXTpl<S> effort;           ///< per variable: the reaction's component along the joint axis
+  std::vector<GroupStaticsTpl<S>> statics;
+  /// Per joint: the loops whose cut-joint wrench passes through it, and with which sign.
+  std::vector<std::vector<std::pair<int, int>>> joint_loops;
+
   explicit DataTpl(const ModelTpl<S>& model)
       : oMi(model.links.size(), Transform::Identity()),
         oMj(model.joints.size(), Transform::Identity()),
@@ -92,8 +127,33 @@ template <typename S> struct DataTpl {
         loops(model.loops.size()),
         point_position(model.points.size(), Vector3::Zero()),
         point_velocity(model.points.size(), Vector3::Zero()),
-        point_acceleration(model.points.size(), Vector3::Zero())
+        point_acceleration(model.points.size(), Vector3::Zero()),
+        net0(model.links.size(), Vector6::Zero()),
+        joint0(model.joints.size(), Vector6::Zero()),
+        reaction(model.joints.size(), Vector6::Zero()),
+        effort(VectorXTpl<S>::Zero(model.nv())),
+        joint_loops(model.joints.size())
   {
+    for (std::size_t l = 0; l < model.loops.size(); ++l) {
+      const auto& loop = model.loops[l];
+      for (std::size_t i = 0; i < loop.joints.size(); ++i)
+        joint_loops[static_cast<std::size_t>(loop.joints[i])].emplace_back(static_cast<int>(l),
+                                                                          loop.signs[i]);
+    }
+    statics.reserve(model.groups.size());
+    for (const auto& g : model.groups) {
+      const int nu = static_cast<int>(g.unknowns.size());
+      const int nl = static_cast<int>(g.loops.size());
+      statics.emplace_back(nu, nl);
+      auto& st = statics.back();
+      for (int u = 0; u < nu; ++u) {
+        const int joint = model.variables[static_cast<std::size_t>(g.unknowns[static_cast<std::size_t>(u)])].joint;
+        for (const auto& [loop, sign] : joint_loops[static_cast<std::size_t>(joint)]) {
+          for (int li = 0; li < nl; ++li)
+            if (g.loops[static_cast<std::size_t>(li)] == loop) st.sign[static_cast<std::size_t>(u * nl + li)] = sign;
+        }
+      }
+    }
     groups.reserve(model.groups.size());
     for (const auto& g : model.groups) {
       groups.emplace_back(g.rows(), static_cast<int>(g.unknowns.size()),

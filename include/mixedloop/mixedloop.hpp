@@ -3,6 +3,7 @@
 
 #include <mixedloop/analysis.hpp>
 #include <mixedloop/data.hpp>
+#include <mixedloop/dynamics.hpp>
 #include <mixedloop/errors.hpp>
 #include <mixedloop/kinematics.hpp>
 #include <mixedloop/loop_closure.hpp>

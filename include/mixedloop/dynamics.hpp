@@ -1,0 +1,305 @@
+#pragma once
+// Inverse dynamics of a mixed-loop robot: the effort of every driven joint and the reaction wrench
+// of every joint, loops included (thesis chapter III, generalized).
+//
+// The thesis runs Newton-Euler from the end effector to the loop (eq. 42-66), then the five-bar by
+// D'Alembert statics as one 15 x 15 system (eq. 67-69). The general form that contains both: the
+// wrench w_c of every cut joint is an unknown; the Newton-Euler backward pass over the spanning
+// tree makes every tree-joint wrench affine in them, W_j = W0_j + sum(+-w_c) over the loops through
+// joint j (with the loop's signs); passive joints carry no effort along their axes, which is a
+// small linear system A w = b per loop group, one row per passive variable. A planar loop leaves
+// the out-of-plane components of w (force along the normal, moments about in-plane axes) statically
+// indeterminate; the minimum-norm solution, taken over (force, moment about the cut joint origin /
+// L), sets them to zero, so that the loop's tree joints carry them (the thesis instead sends them to
+// the base joint; both agree when those loads are zero).
+//
+// Wrenches inside are (force, moment about the base origin), paired with the base-frame twists of
+// kinematics.hpp: the power of wrench W on twist V is W . V.
+
+#include <mixedloop/analysis.hpp>
+
+#include <Eigen/SVD>
+
+#include <string>
+#include <vector>
+
+namespace mixedloop {
+
+/// Self-checks of one dynamics step, both relative.
+template <typename S> struct DynamicsReportTpl {
+  /// Largest force / moment imbalance over the links (joint wrenches + gravity + loads against the
+  /// rate of change of momentum), relative to the largest wrench involved.
+  S wrench_imbalance = S(0);
+  /// sum(effort * qd) + power of loads - d/dt(kinetic + potential energy), relative to the sum of
+  /// the magnitudes of those terms.
+  S power_residual = S(0);
+};
+
+using DynamicsReport = DynamicsReportTpl<double>;
+
+namespace detail {
+
+/// Inertial minus applied wrench of one link (what its joints must supply), moment about the base
+/// origin. Reads data.oMi, data.v, data.a.
+template <typename S>
+Vector6Tpl<S> linkNetWrench(const ModelTpl<S>& model, const DataTpl<S>& data, int link)
+{
+  const auto l = static_cast<std::size_t>(link);
+  const InertiaTpl<S>& in = model.links[l].inertia;
+  const TransformTpl<S>& oMi = data.oMi[l];
+  const Vector3Tpl<S> w = data.v[l].template tail<3>();
+  const Vector3Tpl<S> alpha = data.a[l].template tail<3>();
+  const Vector3Tpl<S> c = oMi * in.com;
+  const Vector3Tpl<S> vc = pointVelocity<S>(data.v[l], c);
+  const Vector3Tpl<S> ac = pointAcceleration<S>(data.v[l], data.a[l], c, vc);
+  const Matrix3Tpl<S> i_w = oMi.linear() * in.inertia * oMi.linear().transpose();
+  Vector6Tpl<S> net;
+  // Rate of change of linear momentum, and of angular momentum about the base origin.
+  const Vector3Tpl<S> f = in.mass * (ac - model.gravity);
+  net.template head<3>() = f;
+  net.template tail<3>() = i_w * alpha + w.cross(i_w * w) + c.cross(f);
+  return net;
+}
+
+template <typename S>
+Vector6Tpl<S> loadWrench(const LoadTpl<S>& load, const TransformTpl<S>& oMi)
+{
+  const Vector3Tpl<S> f = load.in_link_frame ? Vector3Tpl<S>(oMi.linear() * load.force) : load.force;
+  const Vector3Tpl<S> m = load.in_link_frame ? Vector3Tpl<S>(oMi.linear() * load.moment) : load.moment;
+  Vector6Tpl<S> out;
+  out.template head<3>() = f;
+  out.template tail<3>() = m + (oMi * load.point).cross(f);
+  return out;
+}
+
+/// Origin of the joint frame fixed in the parent (0_T_parent * pre), where reactions take moments.
+template <typename S>
+Vector3Tpl<S> jointOrigin(const ModelTpl<S>& model, const DataTpl<S>& data, int joint)
+{
+  const auto& j = model.joints[static_cast<std::size_t>(joint)];
+  return data.oMi[static_cast<std::size_t>(j.parent)] * j.pre.translation();
+}
+
+/// Moment of a (force, moment about the base origin) wrench shifted to point p.
+template <typename S> Vector6Tpl<S> shiftMoment(const Vector6Tpl<S>& w0, const Vector3Tpl<S>& p)
+{
+  Vector6Tpl<S> out = w0;
+  out.template tail<3>() -= p.cross(w0.template head<3>());
+  return out;
+}
+
+/// Minimum-norm solution of A x = b from a ColPivHouseholderQR of A^T, without allocating:
+/// A^T P = Q R, so R^T (Q^T x) = P^T b; x = Q [R^-T P^T b; 0].
+template <typename QR, typename B, typename X, typename W>
+void minNormSolveInPlace(const QR& qr, const B& b, X& x, W& work)
+{
+  const auto& m = qr.matrixQR();
+  const Eigen::Index n = m.rows();
+  const Eigen::Index rank = qr.rank();
+  const auto& perm = qr.colsPermutation().indices();
+  x.setZero();
+  for (Eigen::Index i = 0; i < rank; ++i) x.coeffRef(i) = b.coeff(perm.coeff(i));
+  m.topLeftCorner(rank, rank).template triangularView<Eigen::Upper>().transpose().solveInPlace(
+      x.head(rank));
+  for (Eigen::Index i = rank - 1; i >= 0; --i) {
+    auto tail = x.tail(n - i);
+    tail.applyHouseholderOnTheLeft(m.col(i).tail(n - i - 1), qr.hCoeffs().coeff(i), work.data());
+  }
+}
+
+}  // namespace detail
+
+/// Inverse dynamics of one step. Needs analyzeKinematics of the same step (placements, twists, link
+/// velocities and accelerations). Reads qd for the power check; fills data.net0, data.joint0,
+/// data.reaction (moment about each joint's origin, base frame) and data.effort (per variable).
+template <typename S, typename VecQd>
+DynamicsReportTpl<S> computeDynamics(const ModelTpl<S>& model, DataTpl<S>& data,
+                                     const Eigen::MatrixBase<VecQd>& qd)
+{
+  // Newton-Euler backward pass over the tree, without the cut-joint wrenches: W0_j is what joint j
+  // must transmit to move everything beyond it.
+  for (int l = 1; l < model.nlinks(); ++l) data.net0[static_cast<std::size_t>(l)] = detail::linkNetWrench(model, data, l);
+  for (const auto& load : model.loads)
+    data.net0[static_cast<std::size_t>(load.link)] -= detail::loadWrench(load, data.oMi[static_cast<std::size_t>(load.link)]);
+  for (int l = 1; l < model.nlinks(); ++l) {
+    const int tj = model.links[static_cast<std::size_t>(l)].tree_joint;
+    data.joint0[static_cast<std::size_t>(tj)] = data.net0[static_cast<std::size_t>(l)];
+  }
+  for (auto it = model.tree_order.rbegin(); it != model.tree_order.rend(); ++it) {
+    const auto& j = model.joints[static_cast<std::size_t>(*it)];
+    if (j.parent != 0) {
+      const int ptj = model.links[static_cast<std::size_t>(j.parent)].tree_joint;
+      data.joint0[static_cast<std::size_t>(ptj)] += data.joint0[static_cast<std::size_t>(*it)];
+    }
+  }
+
+  // Statics of the loops: passive variables carry no effort.
+  for (std::size_t gi = 0; gi < model.groups.size(); ++gi) {
+    const LoopGroup& mg = model.groups[gi];
+    GroupStaticsTpl<S>& st = data.statics[gi];
+    const S scale = data.groups[gi].scale;
+    const int nl = static_cast<int>(mg.loops.size());
+    for (std::size_t u = 0; u < mg.unknowns.size(); ++u) {
+      const int var = mg.unknowns[u];
+      const int joint = model.variables[static_cast<std::size_t>(var)].joint;
+      const Vector6Tpl<S>& xi = data.axis[static_cast<std::size_t>(var)];
+      const auto& jt = model.joints[static_cast<std::size_t>(joint)];
+      st.b.coeffRef(static_cast<Eigen::Index>(u)) =
+          jt.cut ? S(0) : -xi.dot(data.joint0[static_cast<std::size_t>(joint)]);
+      for (int li = 0; li < nl; ++li) {
+        const int sign = st.sign[u * static_cast<std::size_t>(nl) + static_cast<std::size_t>(li)];
+        auto col = st.At.col(static_cast<Eigen::Index>(u)).template segment<6>(6 * li);
+        if (sign == 0) {
+          col.setZero();
+          continue;
+        }
+        const int cut = model.loops[static_cast<std::size_t>(mg.loops[static_cast<std::size_t>(li)])].cut_joint;
+        const Vector3Tpl<S> o = data.oMj[static_cast<std::size_t>(cut)].translation();
+        // xi . (f, L m + o x f) = (v + w x o) . f + L w . m
+        col.template head<3>() = S(sign) * (xi.template head<3>() + xi.template tail<3>().cross(o));
+        col.template tail<3>() = S(sign) * scale * xi.template tail<3>();
+      }
+    }
+    if (st.At.cols() > 0) {
+      st.qr.compute(st.At);
+      detail::minNormSolveInPlace(st.qr, st.b, st.w, st.work);
+    } else {
+      st.w.setZero();
+    }
+    for (int li = 0; li < nl; ++li) {
+      const int cut = model.loops[static_cast<std::size_t>(mg.loops[static_cast<std::size_t>(li)])].cut_joint;
+      const Vector3Tpl<S> o = data.oMj[static_cast<std::size_t>(cut)].translation();
+      Vector6Tpl<S>& w0 = data.joint0[static_cast<std::size_t>(cut)];
+      w0.template head<3>() = st.w.template segment<3>(6 * li);
+      w0.template tail<3>() = scale * st.w.template segment<3>(6 * li + 3) + o.cross(w0.template head<3>());
+    }
+  }
+  // Add the cut-joint wrenches along the tree paths of their loops.
+  for (int ji : model.tree_order)
+    for (const auto& [loop, sign] : data.joint_loops[static_cast<std::size_t>(ji)])
+      data.joint0[static_cast<std::size_t>(ji)] +=
+          S(sign) * data.joint0[static_cast<std::size_t>(model.loops[static_cast<std::size_t>(loop)].cut_joint)];
+
+  // Efforts and the reported reactions.
+  for (int v = 0; v < model.nv(); ++v) {
+    const int joint = model.variables[static_cast<std::size_t>(v)].joint;
+    data.effort.coeffRef(v) = data.axis[static_cast<std::size_t>(v)].dot(data.joint0[static_cast<std::size_t>(joint)]);
+  }
+  for (int j = 0; j < model.njoints(); ++j)
+    data.reaction[static_cast<std::size_t>(j)] =
+        detail::shiftMoment<S>(data.joint0[static_cast<std::size_t>(j)], detail::jointOrigin(model, data, j));
+
+  // Self-checks. Link balance, moments about each link's origin: the wrench of every joint on the
+  // link (+ as child, - as parent) must equal net0 (inertial minus gravity and loads).
+  DynamicsReportTpl<S> report;
+  S worst = S(0), biggest = S(0);
+  for (int l = 1; l < model.nlinks(); ++l) {
+    Vector6Tpl<S> r = -data.net0[static_cast<std::size_t>(l)];
+    biggest = std::max(biggest, data.net0[static_cast<std::size_t>(l)].norm());
+    for (int j = 0; j < model.njoints(); ++j) {
+      const auto& jt = model.joints[static_cast<std::size_t>(j)];
+      if (jt.child == l) r += data.joint0[static_cast<std::size_t>(j)];
+      if (jt.parent == l) r -= data.joint0[static_cast<std::size_t>(j)];
+    }
+    const Vector3Tpl<S> o = data.oMi[static_cast<std::size_t>(l)].translation();
+    worst = std::max(worst, detail::shiftMoment<S>(r, o).norm());
+  }
+  for (int j = 0; j < model.njoints(); ++j) biggest = std::max(biggest, data.reaction[static_cast<std::size_t>(j)].norm());
+  report.wrench_imbalance = biggest > S(0) ? worst / biggest : worst;
+
+  // Power: sum(effort qd) + loads = d/dt (kinetic + potential).
+  S p_in = S(0), p_scale = S(0);
+  for (int v = 0; v < model.nv(); ++v) {
+    const S p = data.effort.coeff(v) * qd[v];
+    p_in += p;
+    p_scale += std::abs(p);
+  }
+  for (const auto& load : model.loads) {
+    const auto l = static_cast<std::size_t>(load.link);
+    const S p = detail::loadWrench(load, data.oMi[l]).dot(data.v[l]);
+    p_in += p;
+    p_scale += std::abs(p);
+  }
+  S de = S(0);
+  for (int l = 1; l < model.nlinks(); ++l) {
+    const auto li = static_cast<std::size_t>(l);
+    const InertiaTpl<S>& in = model.links[li].inertia;
+    const Vector3Tpl<S> c = data.oMi[li] * in.com;
+    const Vector3Tpl<S> vc = pointVelocity<S>(data.v[li], c);
+    const Vector3Tpl<S> ac = pointAcceleration<S>(data.v[li], data.a[li], c, vc);
+    const Vector3Tpl<S> w = data.v[li].template tail<3>();
+    const Matrix3Tpl<S> i_w = data.oMi[li].linear() * in.inertia * data.oMi[li].linear().transpose();
+    const S kin_lin = in.mass * vc.dot(ac);
+    const S kin_rot = w.dot(i_w * data.a[li].template tail<3>());
+    const S pot = -in.mass * model.gravity.dot(vc);
+    de += kin_lin + kin_rot + pot;
+    p_scale += std::abs(kin_lin) + std::abs(kin_rot) + std::abs(pot);
+  }
+  const S residual = std::abs(p_in - de);
+  report.power_residual = p_scale > S(0) ? residual / p_scale : residual;
+  return report;
+}
+
+/// Components of a cut-joint wrench that the statics leaves undetermined.
+struct IndeterminateComponents {
+  int loop = -1;
+  std::vector<std::string> components;  ///< "fx", ..., "mz", in the cut joint's frame
+  int dimension = 0;                    ///< dimension of the undetermined subspace of the loop
+};
+
+/// The statically indeterminate components of every loop's cut-joint wrench at the current
+/// configuration (needs updatePlacements; not on the hot path).
+template <typename S>
+std::vector<IndeterminateComponents> staticIndeterminacy(const ModelTpl<S>& model,
+                                                         const DataTpl<S>& data, S tolerance = S(1e-9))
+{
+  std::vector<IndeterminateComponents> out;
+  static const char* names[6] = {"fx", "fy", "fz", "mx", "my", "mz"};
+  for (std::size_t gi = 0; gi < model.groups.size(); ++gi) {
+    const LoopGroup& mg = model.groups[gi];
+    const S scale = data.groups[gi].scale;
+    const int nl = static_cast<int>(mg.loops.size());
+    const int nu = static_cast<int>(mg.unknowns.size());
+    // A in the cut joints' own frames: rows = passive variables, columns = (f, m / L) per loop.
+    MatrixXTpl<S> a = MatrixXTpl<S>::Zero(std::max(nu, 1), 6 * nl);
+    for (int u = 0; u < nu; ++u) {
+      const int var = mg.unknowns[static_cast<std::size_t>(u)];
+      const int joint = model.variables[static_cast<std::size_t>(var)].joint;
+      const Vector6Tpl<S>& xi = data.axis[static_cast<std::size_t>(var)];
+      for (const auto& [loop, sign] : data.joint_loops[static_cast<std::size_t>(joint)]) {
+        int li = 0;
+        while (li < nl && mg.loops[static_cast<std::size_t>(li)] != loop) ++li;
+        if (li == nl) continue;
+        const auto& f = data.oMj[static_cast<std::size_t>(model.loops[static_cast<std::size_t>(loop)].cut_joint)];
+        const Vector3Tpl<S> o = f.translation();
+        const Matrix3Tpl<S> r = f.linear();
+        a.row(u).template segment<3>(6 * li) = S(sign) * (r.transpose() * (xi.template head<3>() + xi.template tail<3>().cross(o))).transpose();
+        a.row(u).template segment<3>(6 * li + 3) = S(sign) * scale * (r.transpose() * xi.template tail<3>()).transpose();
+      }
+    }
+    Eigen::JacobiSVD<MatrixXTpl<S>> svd(a, Eigen::ComputeFullV);
+    const auto& sv = svd.singularValues();
+    const S smax = sv.size() > 0 ? sv(0) : S(0);
+    Eigen::Index rank = 0;
+    for (Eigen::Index i = 0; i < sv.size(); ++i)
+      if (sv(i) > tolerance * std::max(smax, S(1))) ++rank;
+    const MatrixXTpl<S> null = svd.matrixV().rightCols(6 * nl - rank);
+    for (int li = 0; li < nl; ++li) {
+      IndeterminateComponents ic;
+      ic.loop = mg.loops[static_cast<std::size_t>(li)];
+      const MatrixXTpl<S> block = null.middleRows(6 * li, 6);
+      // Rank of this loop's share of the null space.
+      if (block.size() > 0) {
+        Eigen::JacobiSVD<MatrixXTpl<S>> bs(block);
+        for (Eigen::Index i = 0; i < bs.singularValues().size(); ++i)
+          if (bs.singularValues()(i) > S(1e-6)) ++ic.dimension;
+      }
+      for (int k = 0; k < 6; ++k)
+        if (block.size() > 0 && block.row(k).norm() > S(1) - S(1e-6)) ic.components.push_back(names[k]);
+      out.push_back(ic);
+    }
+  }
+  return out;
+}
+
+}  // namespace mixedloop
