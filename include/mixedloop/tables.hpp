@@ -1,0 +1,112 @@
+#pragma once
+// The step tables of DESIGN.md section 4 (CSV, one row per step and entity, numbers in shortest
+// round-trip form). The rows of a step are formatted into buffers sized up front (they grow only by
+// doubling), then written to every table at once, so that a run that stops keeps the complete
+// steps before it and nothing half.
+
+#include <mixedloop/data.hpp>
+#include <mixedloop/io.hpp>
+
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace mixedloop {
+
+/// Writes the shortest decimal form of x that reads back to the same double (std::to_chars, no
+/// locale) into [first, last); returns the end of what was written (`first` if it does not fit;
+/// 32 characters always suffice).
+char* formatNumber(char* first, char* last, double x);
+/// The same as a string (allocates: for tests and messages, not for the step loop).
+std::string formatNumber(double x);
+
+/// Quotes a CSV field if it holds a comma, a quote or a line break (RFC 4180).
+std::string csvField(const std::string& s);
+
+/// The tables of one run. The constructor sizes everything; writeStep allocates nothing once the
+/// buffers have reached the size of one step.
+///
+/// Columns (DESIGN.md section 4):
+/// - joints.csv `step,joint,var,q,qd,qdd`: one row per joint variable; theta positions in
+///   `units.angle`, s positions in lengths, rates always rad/s (length/s).
+/// - points.csv `step,point,link,x,y,z,vx,vy,vz,ax,ay,az`: base frame; with OutputFrame::Link the
+///   position is the point's coordinates in its link's frame and the velocity and acceleration
+///   are resolved along the axes of that frame.
+/// - links.csv `step,link,wx,wy,wz,alpha_x,alpha_y,alpha_z`: every link but ground; base frame, or
+///   resolved along the link's own axes with OutputFrame::Link.
+/// - solver.csv `step,loop,iterations,residual,sigma_min`: one row per loop (named by its cut
+///   joint); sigma_min is sigma_min / sigma_max of the loop group's scaled J_u.
+class StepTables {
+ public:
+  /// The tables there are. To add one (reactions.csv, from the dynamics), add its id before
+  /// Count, its file name and header in tables.cpp, and a format function called from writeStep.
+  enum class Table { Joints, Points, Links, Solver, Count };
+
+  StepTables(const Model& model, const Units& units, OutputFrame frame);
+  ~StepTables();
+  StepTables(const StepTables&) = delete;
+  StepTables& operator=(const StepTables&) = delete;
+
+  /// Creates `directory` (and its parents) if missing, truncates or creates every table and writes
+  /// its header row. Throws InputError naming the directory or file that cannot be written.
+  void open(const std::string& directory);
+
+  /// Formats the rows of step `step` from the state after analyzeKinematics and appends them to
+  /// every table. Throws InputError if a file cannot be written.
+  void writeStep(int step, const Data& data, const VectorX& q, const VectorX& qd,
+                 const VectorX& qdd);
+
+  /// Flushes and closes the files (also done by the destructor).
+  void close();
+
+  /// The number of bytes the buffers can hold without growing (for the no-allocation test).
+  std::size_t capacity() const;
+
+  static const char* fileName(Table t);
+  static const char* header(Table t);
+
+ private:
+  /// A growable character buffer that doubles when full.
+  class Buffer {
+   public:
+    void reserve(std::size_t n);
+    void clear() { size_ = 0; }
+    void put(char c)
+    {
+      if (size_ + 1 > data_.size()) grow(size_ + 1);
+      data_[size_++] = c;
+    }
+    void put(const std::string& s);
+    void putNumber(double x);
+    void putInt(long long x);
+    const char* data() const { return data_.data(); }
+    std::size_t size() const { return size_; }
+    std::size_t capacity() const { return data_.size(); }
+
+   private:
+    void grow(std::size_t need);
+    std::vector<char> data_;
+    std::size_t size_ = 0;
+  };
+  struct FileCloser {
+    void operator()(std::FILE* f) const { std::fclose(f); }
+  };
+
+  void formatJoints(int step, const VectorX& q, const VectorX& qd, const VectorX& qdd);
+  void formatPoints(int step, const Data& data);
+  void formatLinks(int step, const Data& data);
+  void formatSolver(int step, const Data& data);
+  Buffer& buffer(Table t) { return buffers_[static_cast<std::size_t>(t)]; }
+
+  const Model& model_;
+  Units units_;
+  OutputFrame frame_;
+  double angle_factor_;  ///< from radians to units.angle
+  std::vector<std::string> link_names_, joint_names_, point_names_, loop_names_;  // CSV-quoted
+  std::vector<Buffer> buffers_;
+  std::vector<std::unique_ptr<std::FILE, FileCloser>> files_;
+  std::vector<std::string> paths_;
+};
+
+}  // namespace mixedloop

@@ -1,0 +1,614 @@
+// Run configurations: JSON schema "mlrobot": 1 (DESIGN.md section 4), read strictly. Every error
+// is an InputError "FILE: key.path: what"; the model is built through ModelBuilder, whose
+// ModelErrors are turned back into the key path of the element they name.
+
+#include <mixedloop/errors.hpp>
+#include <mixedloop/io.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <map>
+#include <set>
+#include <sstream>
+#include <utility>
+
+namespace mixedloop {
+namespace {
+
+using nlohmann::json;
+
+std::string child(const std::string& path, const std::string& key)
+{
+  return path.empty() ? key : path + "." + key;
+}
+std::string child(const std::string& path, std::size_t index)
+{
+  return path + "[" + std::to_string(index) + "]";
+}
+
+const char* typeName(const json& v)
+{
+  switch (v.type()) {
+    case json::value_t::null: return "null";
+    case json::value_t::object: return "an object";
+    case json::value_t::array: return "an array";
+    case json::value_t::string: return "a string";
+    case json::value_t::boolean: return "a boolean";
+    case json::value_t::number_integer:
+    case json::value_t::number_unsigned:
+    case json::value_t::number_float: return "a number";
+    default: return "an unsupported value";
+  }
+}
+
+/// Tracks where the parser is, to name the key path of a duplicate key or of a number that
+/// nlohmann cannot represent (it throws out_of_range.406 for 1e999, with no position).
+class PathTracker {
+ public:
+  bool operator()(int /*depth*/, json::parse_event_t event, json& parsed)
+  {
+    switch (event) {
+      case json::parse_event_t::object_start: push(false); break;
+      case json::parse_event_t::array_start: push(true); break;
+      case json::parse_event_t::key: {
+        Frame& f = frames_.back();
+        const std::string key = parsed.get<std::string>();
+        if (!f.keys.insert(key).second && duplicate_.empty()) duplicate_ = currentPath(key);
+        f.key = key;
+        break;
+      }
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        frames_.pop_back();
+        elementDone();
+        break;
+      case json::parse_event_t::value: elementDone(); break;
+    }
+    return true;
+  }
+
+  /// The key path of the value being parsed now.
+  std::string currentPath() const
+  {
+    if (frames_.empty()) return {};
+    const Frame& f = frames_.back();
+    return f.is_array ? child(f.path, f.count) : child(f.path, f.key);
+  }
+  const std::string& duplicate() const { return duplicate_; }
+
+ private:
+  struct Frame {
+    bool is_array = false;
+    std::string path;
+    std::string key;
+    std::size_t count = 0;
+    std::set<std::string> keys;
+  };
+  std::vector<Frame> frames_;
+  std::string duplicate_;
+
+  std::string currentPath(const std::string& key) const { return child(frames_.back().path, key); }
+  void push(bool is_array)
+  {
+    Frame f;
+    f.is_array = is_array;
+    f.path = currentPath();
+    frames_.push_back(std::move(f));
+  }
+  void elementDone()
+  {
+    if (!frames_.empty() && frames_.back().is_array) ++frames_.back().count;
+  }
+};
+
+/// The reader of one file: every error names the file and the key path.
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& path, const std::string& what) const
+  {
+    throw InputError(file_ + ": " + (path.empty() ? what : path + ": " + what));
+  }
+
+  void expectObject(const json& v, const std::string& path) const
+  {
+    if (!v.is_object()) fail(path, std::string("expected an object, got ") + typeName(v));
+  }
+  void expectArray(const json& v, const std::string& path) const
+  {
+    if (!v.is_array()) fail(path, std::string("expected an array, got ") + typeName(v));
+  }
+
+  /// Every key of `v` must be one of `allowed`.
+  void checkKeys(const json& v, const std::string& path,
+                 std::initializer_list<const char*> allowed) const
+  {
+    expectObject(v, path);
+    for (auto it = v.begin(); it != v.end(); ++it) {
+      bool ok = false;
+      for (const char* a : allowed) ok = ok || it.key() == a;
+      if (!ok) {
+        std::string list;
+        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        fail(child(path, it.key()), "unknown key (expected one of: " + list + ")");
+      }
+    }
+  }
+
+  const json* find(const json& obj, const char* key) const
+  {
+    const auto it = obj.find(key);
+    return it == obj.end() ? nullptr : &*it;
+  }
+  const json& require(const json& obj, const char* key, const std::string& path) const
+  {
+    const json* v = find(obj, key);
+    if (!v) fail(path, std::string("missing required key '") + key + "'");
+    return *v;
+  }
+
+  double number(const json& v, const std::string& path) const
+  {
+    if (!v.is_number()) fail(path, std::string("expected a number, got ") + typeName(v));
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) fail(path, "number is not finite");
+    return x;
+  }
+  double number(const json& obj, const char* key, const std::string& path, double dflt) const
+  {
+    const json* v = find(obj, key);
+    return v ? number(*v, child(path, key)) : dflt;
+  }
+  long long integer(const json& v, const std::string& path) const
+  {
+    if (v.is_number_integer()) return v.get<long long>();  // signed and unsigned
+    if (v.is_number_float()) fail(path, "expected an integer, got " + v.dump());
+    fail(path, std::string("expected an integer, got ") + typeName(v));
+  }
+  std::string string(const json& v, const std::string& path) const
+  {
+    if (!v.is_string()) fail(path, std::string("expected a string, got ") + typeName(v));
+    return v.get<std::string>();
+  }
+  std::string string(const json& obj, const char* key, const std::string& path,
+                     const std::string& dflt) const
+  {
+    const json* v = find(obj, key);
+    return v ? string(*v, child(path, key)) : dflt;
+  }
+  /// A required, non-empty name.
+  std::string name(const json& obj, const char* key, const std::string& path) const
+  {
+    const std::string p = child(path, key);
+    std::string s = string(require(obj, key, path), p);
+    if (s.empty()) fail(p, "name is empty");
+    return s;
+  }
+  template <int N> Eigen::Matrix<double, N, 1> vector(const json& v, const std::string& path) const
+  {
+    if (!v.is_array() || v.size() != static_cast<std::size_t>(N)) {
+      const std::string got = v.is_array() ? "an array of " + std::to_string(v.size())
+                                           : std::string(typeName(v));
+      fail(path, "expected an array of " + std::to_string(N) + " numbers, got " + got);
+    }
+    Eigen::Matrix<double, N, 1> x;
+    for (int i = 0; i < N; ++i)
+      x[i] = number(v[static_cast<std::size_t>(i)], child(path, static_cast<std::size_t>(i)));
+    return x;
+  }
+  Vector3 vector3(const json& obj, const char* key, const std::string& path,
+                  const Vector3& dflt = Vector3::Zero()) const
+  {
+    const json* v = find(obj, key);
+    return v ? vector<3>(*v, child(path, key)) : dflt;
+  }
+  /// The optional free-text note that data files may carry.
+  void description(const json& obj, const std::string& path) const
+  {
+    if (const json* v = find(obj, "description")) string(*v, child(path, "description"));
+  }
+
+  const std::string& file() const { return file_; }
+
+ private:
+  std::string file_;
+};
+
+using Vector2 = Eigen::Matrix<double, 2, 1>;
+
+/// One entry of motion.driven as read, before the model is built.
+struct DrivenEntry {
+  std::string joint;
+  bool cylindrical = false;
+  Vector2 position = Vector2::Zero();  // [theta or s, s] in radians / lengths
+  Vector2 increment = Vector2::Zero();
+  Vector2 velocity = Vector2::Zero();
+  Vector2 acceleration = Vector2::Zero();
+};
+
+TransformTpl<double> readOrigin(const Reader& r, const json& obj, const char* key,
+                                const std::string& path, double to_rad)
+{
+  const json* v = r.find(obj, key);
+  if (!v) return TransformTpl<double>::Identity();
+  const std::string p = child(path, key);
+  r.checkKeys(*v, p, {"xyz", "rpy"});
+  const Vector3 xyz = r.vector3(*v, "xyz", p);
+  const Vector3 rpy = r.vector3(*v, "rpy", p) * to_rad;
+  return xyzRpy<double>(xyz, rpy);
+}
+
+JointType readJointType(const Reader& r, const json& v, const std::string& path)
+{
+  const std::string t = r.string(v, path);
+  if (t == "revolute") return JointType::Revolute;
+  if (t == "prismatic") return JointType::Prismatic;
+  if (t == "cylindrical") return JointType::Cylindrical;
+  if (t == "fixed") return JointType::Fixed;
+  r.fail(path, "unknown joint type '" + t +
+                   "' (expected revolute, prismatic, cylindrical or fixed)");
+}
+
+Inertia readInertia(const Reader& r, const json& link, const std::string& path)
+{
+  Inertia in;
+  in.mass = r.number(link, "mass", path, 0.0);
+  in.com = r.vector3(link, "com", path);
+  if (const json* v = r.find(link, "inertia")) {
+    const std::string p = child(path, "inertia");
+    r.checkKeys(*v, p, {"ixx", "iyy", "izz", "ixy", "ixz", "iyz"});
+    const double ixx = r.number(*v, "ixx", p, 0.0), iyy = r.number(*v, "iyy", p, 0.0),
+                 izz = r.number(*v, "izz", p, 0.0), ixy = r.number(*v, "ixy", p, 0.0),
+                 ixz = r.number(*v, "ixz", p, 0.0), iyz = r.number(*v, "iyz", p, 0.0);
+    // The entries of the tensor about the centre of mass (ixy is the (x, y) entry), as in URDF.
+    in.inertia << ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz;
+  }
+  return in;
+}
+
+/// A motion value of a driven joint: a number, or [theta, s] for a cylindrical joint. Angles
+/// (the theta part of positions and increments) are multiplied by `angle`.
+Vector2 readMotionValue(const Reader& r, const json& v, const std::string& path, JointType type,
+                        double angle)
+{
+  Vector2 x = Vector2::Zero();
+  if (type == JointType::Cylindrical) {
+    if (!v.is_array())
+      r.fail(path, std::string("expected a 2-element array [theta, s] for a cylindrical joint, got ") +
+                       typeName(v));
+    x = r.vector<2>(v, path);
+    x[0] *= angle;
+  } else {
+    x[0] = r.number(v, path) * (type == JointType::Revolute ? angle : 1.0);
+  }
+  return x;
+}
+
+/// Turns a ModelError from the builder into the key path of the element it names. `driven_path`
+/// is set while the driven joints are being marked.
+[[noreturn]] void rethrowModelError(const Reader& r, const ModelError& e, bool inline_robot,
+                                    const char* driven_list = nullptr)
+{
+  const int i = e.index();
+  std::string path;
+  if (driven_list && e.entity() == Entity::Joint && i >= 0) {
+    path = child(driven_list, static_cast<std::size_t>(i));
+  } else if (i >= 0) {
+    switch (e.entity()) {
+      case Entity::Link:
+        if (inline_robot) path = child("links", static_cast<std::size_t>(i));
+        break;
+      case Entity::Joint:
+        if (inline_robot) path = child("joints", static_cast<std::size_t>(i));
+        break;
+      case Entity::Point: path = child("points", static_cast<std::size_t>(i)); break;
+      case Entity::Load: path = child("loads", static_cast<std::size_t>(i)); break;
+      case Entity::Model:
+      case Entity::Loop: break;
+    }
+  }
+  if (!inline_robot && path.empty()) path = "robot";
+  r.fail(path, e.what());
+}
+
+}  // namespace
+
+RunConfig parseRunConfig(const std::string& json_text, const std::string& path,
+                         const std::string& base_dir)
+{
+  const Reader r(path);
+  json doc;
+  {
+    PathTracker tracker;
+    try {
+      doc = json::parse(json_text, std::ref(tracker));
+    } catch (const json::parse_error& e) {
+      std::string what = e.what();
+      const std::string prefix = "parse error at ";
+      const auto at = what.find(prefix);
+      if (at != std::string::npos) what = what.substr(at + prefix.size());
+      r.fail("", "malformed JSON: " + what);
+    } catch (const json::out_of_range& e) {
+      // nlohmann refuses numbers outside the range of a double (1e999) while lexing them.
+      std::string what = e.what();
+      const auto at = what.find("] ");
+      if (at != std::string::npos) what = what.substr(at + 2);
+      r.fail(tracker.currentPath(), "number is not finite: " + what);
+    }
+    if (!tracker.duplicate().empty()) r.fail(tracker.duplicate(), "duplicate key");
+  }
+
+  r.checkKeys(doc, "", {"mlrobot", "name", "description", "units", "gravity", "robot", "links",
+                        "joints", "points", "loads", "motion", "output", "solver"});
+  {
+    const json& v = r.require(doc, "mlrobot", "");
+    const long long version = r.integer(v, "mlrobot");
+    if (version != 1)
+      r.fail("mlrobot", "unsupported schema version " + std::to_string(version) + " (expected 1)");
+  }
+
+  RunConfig cfg;
+  cfg.path = path;
+  cfg.name = r.string(doc, "name", "", "");
+  r.description(doc, "");
+
+  // Units first: every angle in the file depends on them.
+  const json* robot = r.find(doc, "robot");
+  if (const json* u = r.find(doc, "units")) {
+    r.checkKeys(*u, "units", {"length", "angle"});
+    cfg.units.length = r.string(*u, "length", "units", "m");
+    if (cfg.units.length.empty()) r.fail("units.length", "length unit is empty");
+    if (const json* a = r.find(*u, "angle")) {
+      const std::string s = r.string(*a, "units.angle");
+      if (s == "deg")
+        cfg.units.angle = AngleUnit::Degree;
+      else if (s == "rad")
+        cfg.units.angle = AngleUnit::Radian;
+      else
+        r.fail("units.angle", "unknown angle unit '" + s + "' (expected \"deg\" or \"rad\")");
+    }
+    if (robot && cfg.units.length != "m")
+      r.fail("units.length", "a URDF robot is in meters: units.length must be \"m\" or absent, got '" +
+                                 cfg.units.length + "'");
+  }
+  const double to_rad = cfg.units.toRadians();
+
+  // The robot: inline links and joints, or a URDF.
+  const bool inline_robot = robot == nullptr;
+  ModelBuilder builder;
+  std::vector<JointType> joint_types;
+  if (!inline_robot) {
+    if (r.find(doc, "links") || r.find(doc, "joints"))
+      r.fail(r.find(doc, "links") ? "links" : "joints",
+             "give the robot either as \"robot\" (a URDF) or as \"links\" and \"joints\", not both");
+    const std::string urdf = r.string(*robot, "robot");
+    if (urdf.empty()) r.fail("robot", "path is empty");
+    std::filesystem::path p(urdf);
+    if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
+    builder = loadUrdfBuilder(p.string());
+  } else {
+    const json& links = r.require(doc, "links", "");
+    const json& joints = r.require(doc, "joints", "");
+    r.expectArray(links, "links");
+    r.expectArray(joints, "joints");
+    try {
+      for (std::size_t i = 0; i < links.size(); ++i) {
+        const std::string p = child("links", i);
+        const json& l = links[i];
+        r.checkKeys(l, p, {"name", "description", "mass", "com", "inertia"});
+        r.description(l, p);
+        const std::string name = r.name(l, "name", p);
+        builder.addLink(name, readInertia(r, l, p));
+      }
+      for (std::size_t i = 0; i < joints.size(); ++i) {
+        const std::string p = child("joints", i);
+        const json& j = joints[i];
+        r.checkKeys(j, p, {"name", "description", "type", "parent", "child", "dh", "origin",
+                           "axis", "child_origin"});
+        r.description(j, p);
+        const std::string name = r.name(j, "name", p);
+        const JointType type = readJointType(r, r.require(j, "type", p), child(p, "type"));
+        const std::string parent = r.name(j, "parent", p);
+        const std::string child_link = r.name(j, "child", p);
+        const json* dh = r.find(j, "dh");
+        const bool origin_axis =
+            r.find(j, "origin") || r.find(j, "axis") || r.find(j, "child_origin");
+        if (dh && origin_axis)
+          r.fail(p, "give the placement either as \"dh\" or as \"origin\"/\"axis\", not both");
+        if (!dh && !origin_axis)
+          r.fail(p, "missing placement: give \"dh\" {a, alpha, theta, s} or \"origin\" and \"axis\"");
+        std::pair<TransformTpl<double>, TransformTpl<double>> placement;
+        if (dh) {
+          const std::string q = child(p, "dh");
+          r.checkKeys(*dh, q, {"a", "alpha", "theta", "s"});
+          placement = dhPlacement<double>(r.number(*dh, "a", q, 0.0),
+                                          r.number(*dh, "alpha", q, 0.0) * to_rad,
+                                          r.number(*dh, "theta", q, 0.0) * to_rad,
+                                          r.number(*dh, "s", q, 0.0));
+        } else {
+          const TransformTpl<double> origin = readOrigin(r, j, "origin", p, to_rad);
+          const TransformTpl<double> child_origin = readOrigin(r, j, "child_origin", p, to_rad);
+          const Vector3 axis = r.vector3(j, "axis", p, Vector3::UnitX());
+          if (!(axis.norm() > 0.0)) r.fail(child(p, "axis"), "axis is zero");
+          try {
+            placement = originAxisPlacement<double>(origin, axis, child_origin);
+          } catch (const std::invalid_argument& e) {
+            r.fail(child(p, "axis"), e.what());
+          }
+        }
+        builder.addJoint(name, type, parent, child_link, placement.first, placement.second);
+        joint_types.push_back(type);
+      }
+    } catch (const ModelError& e) {
+      rethrowModelError(r, e, true);
+    }
+  }
+  const std::string ground_name = builder.current().links.front().name;
+  // In a URDF robot "ground" also names the root link.
+  auto linkName = [&](const std::string& n) {
+    return (!inline_robot && n == "ground" && builder.current().findLink(n) < 0) ? ground_name : n;
+  };
+
+  // Motion: driven joints are marked before the model is built.
+  const json& motion = r.require(doc, "motion", "");
+  r.checkKeys(motion, "motion", {"steps", "driven", "estimates", "description"});
+  r.description(motion, "motion");
+  {
+    const long long steps = r.integer(r.require(motion, "steps", "motion"), "motion.steps");
+    if (steps < 1) r.fail("motion.steps", "expected at least 1 step, got " + std::to_string(steps));
+    if (steps > 100000000) r.fail("motion.steps", "too many steps: " + std::to_string(steps));
+    cfg.steps = static_cast<int>(steps);
+  }
+  const json& driven = r.require(motion, "driven", "motion");
+  r.expectArray(driven, "motion.driven");
+  std::vector<DrivenEntry> entries;
+  for (std::size_t i = 0; i < driven.size(); ++i) {
+    const std::string p = child("motion.driven", i);
+    const json& d = driven[i];
+    r.checkKeys(d, p, {"joint", "position", "increment", "velocity", "acceleration", "description"});
+    r.description(d, p);
+    DrivenEntry e;
+    e.joint = r.name(d, "joint", p);
+    try {
+      builder.setDriven(e.joint, static_cast<int>(i));
+    } catch (const ModelError& err) {
+      rethrowModelError(r, err, inline_robot, "motion.driven");
+    }
+    const auto& jt = builder.current().joints[static_cast<std::size_t>(builder.current().findJoint(e.joint))];
+    e.cylindrical = jt.type == JointType::Cylindrical;
+    e.position = readMotionValue(r, r.require(d, "position", p), child(p, "position"), jt.type, to_rad);
+    const Vector2 zero = Vector2::Zero();
+    auto optional = [&](const char* key, double angle) {
+      const json* v = r.find(d, key);
+      return v ? readMotionValue(r, *v, child(p, key), jt.type, angle) : zero;
+    };
+    e.increment = optional("increment", to_rad);
+    e.velocity = optional("velocity", 1.0);  // rates are always rad/s or length/s
+    e.acceleration = optional("acceleration", 1.0);
+    entries.push_back(e);
+  }
+
+  // Points of interest and loads.
+  try {
+    if (const json* pts = r.find(doc, "points")) {
+      r.expectArray(*pts, "points");
+      for (std::size_t i = 0; i < pts->size(); ++i) {
+        const std::string p = child("points", i);
+        const json& pt = (*pts)[i];
+        r.checkKeys(pt, p, {"name", "link", "position", "description"});
+        r.description(pt, p);
+        const std::string name = r.name(pt, "name", p);
+        const std::string link = linkName(r.name(pt, "link", p));
+        builder.addPoint(name, link, r.vector3(pt, "position", p));
+      }
+    }
+    if (const json* loads = r.find(doc, "loads")) {
+      r.expectArray(*loads, "loads");
+      for (std::size_t i = 0; i < loads->size(); ++i) {
+        const std::string p = child("loads", i);
+        const json& ld = (*loads)[i];
+        r.checkKeys(ld, p, {"link", "point", "force", "moment", "frame", "description"});
+        r.description(ld, p);
+        const std::string link = linkName(r.name(ld, "link", p));
+        const std::string frame = r.string(ld, "frame", p, "base");
+        if (frame != "base" && frame != "link")
+          r.fail(child(p, "frame"), "unknown frame '" + frame + "' (expected \"base\" or \"link\")");
+        builder.addLoad(link, r.vector3(ld, "point", p), r.vector3(ld, "force", p),
+                        r.vector3(ld, "moment", p), frame == "link");
+      }
+    }
+  } catch (const ModelError& e) {
+    rethrowModelError(r, e, inline_robot);
+  }
+  if (const json* g = r.find(doc, "gravity")) builder.setGravity(r.vector<3>(*g, "gravity"));
+  if (!cfg.name.empty()) builder.setName(cfg.name);
+
+  // Output and solver settings.
+  if (const json* o = r.find(doc, "output")) {
+    r.checkKeys(*o, "output", {"directory", "frame"});
+    cfg.output_directory = r.string(*o, "directory", "output", "out");
+    if (cfg.output_directory.empty()) r.fail("output.directory", "directory is empty");
+    const std::string frame = r.string(*o, "frame", "output", "base");
+    if (frame == "base")
+      cfg.output_frame = OutputFrame::Base;
+    else if (frame == "link")
+      cfg.output_frame = OutputFrame::Link;
+    else
+      r.fail("output.frame", "unknown frame '" + frame + "' (expected \"base\" or \"link\")");
+  }
+  if (const json* s = r.find(doc, "solver")) {
+    r.checkKeys(*s, "solver", {"tolerance", "max_iterations", "dead_point_tolerance"});
+    cfg.solver.tolerance = r.number(*s, "tolerance", "solver", cfg.solver.tolerance);
+    if (!(cfg.solver.tolerance > 0.0)) r.fail("solver.tolerance", "expected a positive number");
+    if (const json* m = r.find(*s, "max_iterations")) {
+      const long long n = r.integer(*m, "solver.max_iterations");
+      if (n < 1 || n > 100000)
+        r.fail("solver.max_iterations", "expected an integer from 1 to 100000, got " + std::to_string(n));
+      cfg.solver.max_iterations = static_cast<int>(n);
+    }
+    cfg.solver.dead_point_tolerance =
+        r.number(*s, "dead_point_tolerance", "solver", cfg.solver.dead_point_tolerance);
+    if (!(cfg.solver.dead_point_tolerance >= 0.0 && cfg.solver.dead_point_tolerance < 1.0))
+      r.fail("solver.dead_point_tolerance", "expected a number in [0, 1)");
+  }
+
+  // The topology.
+  try {
+    cfg.model = builder.build();
+  } catch (const ModelError& e) {
+    rethrowModelError(r, e, inline_robot);
+  }
+  const Model& m = cfg.model;
+
+  // Driven motion, per variable.
+  for (const DrivenEntry& e : entries) {
+    const auto& jt = m.joints[static_cast<std::size_t>(m.findJoint(e.joint))];
+    int k = 0;
+    for (int var : {jt.var_theta, jt.var_s}) {
+      if (var < 0) continue;
+      cfg.motion.push_back(DrivenMotion{var, e.position[k], e.increment[k], e.velocity[k],
+                                        e.acceleration[k]});
+      ++k;
+    }
+  }
+
+  // Estimates of the unknowns on step 1.
+  cfg.q_start = VectorX::Zero(m.nv());
+  if (const json* est = r.find(motion, "estimates")) {
+    r.expectObject(*est, "motion.estimates");
+    for (auto it = est->begin(); it != est->end(); ++it) {
+      const std::string p = child("motion.estimates", it.key());
+      const int j = m.findJoint(it.key());
+      if (j < 0) r.fail(p, "unknown joint '" + it.key() + "'");
+      const auto& jt = m.joints[static_cast<std::size_t>(j)];
+      if (jt.type == JointType::Fixed)
+        r.fail(p, "joint '" + jt.name + "' is fixed: estimates are for the unknown loop joints");
+      if (jt.driven)
+        r.fail(p, "joint '" + jt.name + "' is driven: estimates are for the unknown loop joints");
+      const Vector2 x = readMotionValue(r, it.value(), p, jt.type, to_rad);
+      int k = 0;
+      for (int var : {jt.var_theta, jt.var_s})
+        if (var >= 0) cfg.q_start[var] = x[k++];
+    }
+  }
+  return cfg;
+}
+
+RunConfig loadRunConfig(const std::string& path)
+{
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(path + ": cannot read the file");
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  return parseRunConfig(text.str(), path, dir);
+}
+
+}  // namespace mixedloop

@@ -1,0 +1,270 @@
+// The CSV step tables (DESIGN.md section 4).
+
+#include <mixedloop/errors.hpp>
+#include <mixedloop/tables.hpp>
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cstring>
+#include <filesystem>
+#include <system_error>
+
+namespace mixedloop {
+
+char* formatNumber(char* first, char* last, double x)
+{
+  const std::to_chars_result r = std::to_chars(first, last, x);
+  return r.ec == std::errc() ? r.ptr : first;
+}
+
+std::string formatNumber(double x)
+{
+  char buf[32];
+  return std::string(buf, formatNumber(buf, buf + sizeof buf, x));
+}
+
+std::string csvField(const std::string& s)
+{
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+void StepTables::Buffer::reserve(std::size_t n)
+{
+  if (n > data_.size()) data_.resize(n);
+}
+
+void StepTables::Buffer::grow(std::size_t need)
+{
+  std::size_t n = std::max<std::size_t>(data_.size(), 256);
+  while (n < need) n *= 2;
+  data_.resize(n);
+}
+
+void StepTables::Buffer::put(const std::string& s)
+{
+  if (size_ + s.size() > data_.size()) grow(size_ + s.size());
+  std::memcpy(data_.data() + size_, s.data(), s.size());
+  size_ += s.size();
+}
+
+void StepTables::Buffer::putNumber(double x)
+{
+  constexpr std::size_t max_chars = 32;
+  if (size_ + max_chars > data_.size()) grow(size_ + max_chars);
+  char* first = data_.data() + size_;
+  size_ = static_cast<std::size_t>(formatNumber(first, first + max_chars, x) - data_.data());
+}
+
+void StepTables::Buffer::putInt(long long x)
+{
+  constexpr std::size_t max_chars = 24;
+  if (size_ + max_chars > data_.size()) grow(size_ + max_chars);
+  char* first = data_.data() + size_;
+  size_ = static_cast<std::size_t>(std::to_chars(first, first + max_chars, x).ptr - data_.data());
+}
+
+const char* StepTables::fileName(Table t)
+{
+  switch (t) {
+    case Table::Joints: return "joints.csv";
+    case Table::Points: return "points.csv";
+    case Table::Links: return "links.csv";
+    case Table::Solver: return "solver.csv";
+    case Table::Count: break;
+  }
+  return "?";
+}
+
+const char* StepTables::header(Table t)
+{
+  switch (t) {
+    case Table::Joints: return "step,joint,var,q,qd,qdd\n";
+    case Table::Points: return "step,point,link,x,y,z,vx,vy,vz,ax,ay,az\n";
+    case Table::Links: return "step,link,wx,wy,wz,alpha_x,alpha_y,alpha_z\n";
+    // The dynamics will add columns here (and a reactions.csv table).
+    case Table::Solver: return "step,loop,iterations,residual,sigma_min\n";
+    case Table::Count: break;
+  }
+  return "";
+}
+
+StepTables::StepTables(const Model& model, const Units& units, OutputFrame frame)
+    : model_(model),
+      units_(units),
+      frame_(frame),
+      angle_factor_(1.0 / units.toRadians()),
+      buffers_(static_cast<std::size_t>(Table::Count)),
+      files_(static_cast<std::size_t>(Table::Count)),
+      paths_(static_cast<std::size_t>(Table::Count))
+{
+  for (const auto& l : model.links) link_names_.push_back(csvField(l.name));
+  for (const auto& j : model.joints) joint_names_.push_back(csvField(j.name));
+  for (const auto& p : model.points) point_names_.push_back(csvField(p.name));
+  for (const auto& l : model.loops) loop_names_.push_back(csvField(l.name));
+  // Room for one step: a row is its names plus at most 32 characters per number.
+  auto names = [](const std::vector<std::string>& v) {
+    std::size_t n = 0;
+    for (const auto& s : v) n += s.size();
+    return n;
+  };
+  const std::size_t row = 16 + 32 * 9;
+  buffer(Table::Joints).reserve(static_cast<std::size_t>(model.nv()) * (row + 8) + names(joint_names_) * 2);
+  buffer(Table::Points).reserve(model.points.size() * (16 + 32 * 9) + names(point_names_) + names(link_names_) * model.points.size());
+  buffer(Table::Links).reserve(model.links.size() * (16 + 32 * 6) + names(link_names_));
+  buffer(Table::Solver).reserve(model.loops.size() * (16 + 32 * 3) + names(loop_names_));
+  for (auto& b : buffers_) b.reserve(256);
+}
+
+StepTables::~StepTables() { close(); }
+
+void StepTables::open(const std::string& directory)
+{
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(directory, ec);
+  if (ec || !fs::is_directory(directory))
+    throw InputError(directory + ": cannot create the output directory" +
+                     (ec ? ": " + ec.message() : std::string()));
+  for (std::size_t t = 0; t < files_.size(); ++t) {
+    paths_[t] = (fs::path(directory) / fileName(static_cast<Table>(t))).string();
+    files_[t].reset(std::fopen(paths_[t].c_str(), "wb"));
+    if (!files_[t]) throw InputError(paths_[t] + ": cannot write: " + std::strerror(errno));
+    const char* h = header(static_cast<Table>(t));
+    if (std::fputs(h, files_[t].get()) < 0 || std::fflush(files_[t].get()) != 0)
+      throw InputError(paths_[t] + ": cannot write");
+  }
+}
+
+void StepTables::writeStep(int step, const Data& data, const VectorX& q, const VectorX& qd,
+                           const VectorX& qdd)
+{
+  for (auto& b : buffers_) b.clear();
+  formatJoints(step, q, qd, qdd);
+  formatPoints(step, data);
+  formatLinks(step, data);
+  formatSolver(step, data);
+  // The step is complete: now it goes to every table.
+  for (std::size_t t = 0; t < files_.size(); ++t) {
+    std::FILE* f = files_[t].get();
+    if (!f) continue;
+    const Buffer& b = buffers_[t];
+    if (std::fwrite(b.data(), 1, b.size(), f) != b.size() || std::fflush(f) != 0)
+      throw InputError(paths_[t] + ": cannot write");
+  }
+}
+
+void StepTables::close()
+{
+  for (auto& f : files_) f.reset();
+}
+
+std::size_t StepTables::capacity() const
+{
+  std::size_t n = 0;
+  for (const auto& b : buffers_) n += b.capacity();
+  return n;
+}
+
+void StepTables::formatJoints(int step, const VectorX& q, const VectorX& qd, const VectorX& qdd)
+{
+  Buffer& b = buffer(Table::Joints);
+  for (int v = 0; v < model_.nv(); ++v) {
+    const Variable& var = model_.variables[static_cast<std::size_t>(v)];
+    const bool angle = var.kind == VariableKind::Theta;
+    b.putInt(step);
+    b.put(',');
+    b.put(joint_names_[static_cast<std::size_t>(var.joint)]);
+    b.put(angle ? ",theta," : ",s,");
+    b.putNumber(angle ? q[v] * angle_factor_ : q[v]);
+    b.put(',');
+    b.putNumber(qd[v]);
+    b.put(',');
+    b.putNumber(qdd[v]);
+    b.put('\n');
+  }
+}
+
+namespace {
+template <typename B> void putVector(B& b, const Vector3& x)
+{
+  for (int i = 0; i < 3; ++i) {
+    b.put(',');
+    b.putNumber(x[i]);
+  }
+}
+}  // namespace
+
+void StepTables::formatPoints(int step, const Data& data)
+{
+  Buffer& b = buffer(Table::Points);
+  for (std::size_t p = 0; p < model_.points.size(); ++p) {
+    const int link = model_.points[p].link;
+    b.putInt(step);
+    b.put(',');
+    b.put(point_names_[p]);
+    b.put(',');
+    b.put(link_names_[static_cast<std::size_t>(link)]);
+    if (frame_ == OutputFrame::Link) {
+      const Transform& oMl = data.oMi[static_cast<std::size_t>(link)];
+      const Matrix3 lRo = oMl.linear().transpose();
+      putVector(b, lRo * (data.point_position[p] - oMl.translation()));
+      putVector(b, lRo * data.point_velocity[p]);
+      putVector(b, lRo * data.point_acceleration[p]);
+    } else {
+      putVector(b, data.point_position[p]);
+      putVector(b, data.point_velocity[p]);
+      putVector(b, data.point_acceleration[p]);
+    }
+    b.put('\n');
+  }
+}
+
+void StepTables::formatLinks(int step, const Data& data)
+{
+  Buffer& b = buffer(Table::Links);
+  for (int l = 1; l < model_.nlinks(); ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    b.putInt(step);
+    b.put(',');
+    b.put(link_names_[li]);
+    const Vector3 w = data.v[li].tail<3>();
+    const Vector3 alpha = data.a[li].tail<3>();
+    if (frame_ == OutputFrame::Link) {
+      const Matrix3 lRo = data.oMi[li].linear().transpose();
+      putVector(b, lRo * w);
+      putVector(b, lRo * alpha);
+    } else {
+      putVector(b, w);
+      putVector(b, alpha);
+    }
+    b.put('\n');
+  }
+}
+
+void StepTables::formatSolver(int step, const Data& data)
+{
+  Buffer& b = buffer(Table::Solver);
+  for (std::size_t l = 0; l < model_.loops.size(); ++l) {
+    const auto& r = data.loops[l];
+    b.putInt(step);
+    b.put(',');
+    b.put(loop_names_[l]);
+    b.put(',');
+    b.putInt(r.iterations);
+    b.put(',');
+    b.putNumber(r.residual);
+    b.put(',');
+    b.putNumber(r.sigma_min);
+    // The dynamics will add its columns here.
+    b.put('\n');
+  }
+}
+
+}  // namespace mixedloop
