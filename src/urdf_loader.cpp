@@ -1,12 +1,414 @@
-// URDF robots: not implemented yet.
+// URDF robots (DESIGN.md section 4, "URDF"): links, inertials and tree joints through urdfdom,
+// loop-closing joints from the URDF+ <loop> and <loop_joint> elements (which urdfdom ignores)
+// through a second XML pass with tinyxml2. The only translation unit that includes urdfdom.
+//
+// Order of work, so that each defect gets the clearest message:
+//   1. tinyxml2 parse: well-formedness, with the line number.
+//   2. XML pass over <joint>: supported types, and a link that is the child of two <joint>s
+//      (urdfdom silently keeps one of them and corrupts the tree).
+//   3. urdfdom parse with console_bridge captured: every error it logs is fatal, even where it
+//      carries on (a <mass/> without value drops the whole inertial).
+//   4. Links in file order, tree joints parents before children, then the loop elements, so that
+//      the loop elements become the cut joints of the builder.
+
 #include <mixedloop/errors.hpp>
 #include <mixedloop/io.hpp>
 
+#include <console_bridge/console.h>
+#include <tinyxml2.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
 namespace mixedloop {
+namespace {
+
+[[noreturn]] void fail(const std::string& file, const std::string& what)
+{
+  throw InputError(file + ": " + what);
+}
+
+/// Collects what urdfdom logs during one parse (console_bridge has one process-wide handler:
+/// installed for the duration of the parse under a mutex, the previous handler and log level
+/// restored afterwards).
+class CapturingHandler : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char* /*filename*/,
+           int /*line*/) override
+  {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR)
+      errors.push_back(text);
+    else if (level == console_bridge::CONSOLE_BRIDGE_LOG_WARN)
+      warnings.push_back(text);
+  }
+  std::vector<std::string> errors;
+  std::vector<std::string> warnings;
+};
+
+class ScopedCapture {
+ public:
+  explicit ScopedCapture(CapturingHandler& h) : level_(console_bridge::getLogLevel())
+  {
+    console_bridge::useOutputHandler(&h);
+    console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_WARN);
+  }
+  ~ScopedCapture()
+  {
+    console_bridge::setLogLevel(level_);
+    console_bridge::restorePreviousOutputHandler();
+  }
+  ScopedCapture(const ScopedCapture&) = delete;
+  ScopedCapture& operator=(const ScopedCapture&) = delete;
+
+ private:
+  console_bridge::LogLevel level_;
+};
+
+std::mutex& urdfdomMutex()
+{
+  static std::mutex m;
+  return m;
+}
+
+std::string joinMessages(const std::vector<std::string>& v)
+{
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : "; ") + s;
+  return out;
+}
+
+/// Three finite numbers separated by white space ("x y z"), as URDF writes vectors.
+Vector3 parseVector3(const std::string& file, const std::string& element, const char* attribute,
+                     const char* text)
+{
+  Vector3 v;
+  const char* p = text;
+  for (int i = 0; i < 3; ++i) {
+    char* end = nullptr;
+    errno = 0;
+    const double x = std::strtod(p, &end);
+    if (end == p)
+      fail(file, element + ": " + attribute + " '" + text + "': expected 3 numbers");
+    if (!std::isfinite(x) || errno == ERANGE)
+      fail(file, element + ": " + attribute + " '" + text + "': numbers must be finite");
+    v[i] = x;
+    p = end;
+  }
+  while (*p == ' ' || *p == '\t' || *p == '\n' || *p == '\r') ++p;
+  if (*p != '\0') fail(file, element + ": " + attribute + " '" + text + "': expected 3 numbers");
+  return v;
+}
+
+/// xyz / rpy attributes of `e` (absent: zero), as a transform.
+Transform parsePose(const std::string& file, const std::string& element,
+                    const tinyxml2::XMLElement* e)
+{
+  Vector3 xyz = Vector3::Zero();
+  Vector3 rpy = Vector3::Zero();
+  if (e) {
+    if (const char* t = e->Attribute("xyz")) xyz = parseVector3(file, element, "xyz", t);
+    if (const char* t = e->Attribute("rpy")) rpy = parseVector3(file, element, "rpy", t);
+  }
+  return xyzRpy<double>(xyz, rpy);
+}
+
+bool parseJointType(const std::string& t, JointType& out)
+{
+  if (t == "revolute" || t == "continuous") {
+    out = JointType::Revolute;
+    return true;
+  }
+  if (t == "prismatic") {
+    out = JointType::Prismatic;
+    return true;
+  }
+  if (t == "fixed") {
+    out = JointType::Fixed;
+    return true;
+  }
+  return false;
+}
+
+const char* const kSupportedTypes = "expected revolute, continuous, prismatic or fixed";
+
+/// A loop-closing joint read from <loop> or <loop_joint>.
+struct LoopElement {
+  std::string what;  ///< "loop 'l1'" or "loop_joint 'l1'", for messages
+  std::string name;
+  JointType type = JointType::Revolute;
+  std::string parent;
+  std::string child;
+  Transform origin = Transform::Identity();        ///< joint frame in the parent link
+  Transform child_origin = Transform::Identity();  ///< joint frame in the child link
+  Vector3 axis = Vector3::UnitX();
+};
+
+std::string attributeOrEmpty(const tinyxml2::XMLElement* e, const char* name)
+{
+  const char* v = e ? e->Attribute(name) : nullptr;
+  return v ? std::string(v) : std::string();
+}
+
+/// Common part of <loop> and <loop_joint>: name, type, axis.
+LoopElement readLoopHead(const std::string& file, const tinyxml2::XMLElement* e)
+{
+  LoopElement l;
+  const std::string kind = e->Name();
+  l.name = attributeOrEmpty(e, "name");
+  if (l.name.empty())
+    fail(file, kind + " (line " + std::to_string(e->GetLineNum()) + "): missing attribute 'name'");
+  l.what = kind + " '" + l.name + "'";
+  const char* type = e->Attribute("type");
+  if (!type) fail(file, l.what + ": missing attribute 'type' (" + kSupportedTypes + ")");
+  if (!parseJointType(type, l.type))
+    fail(file, l.what + ": unsupported type '" + type + "' (" + kSupportedTypes + ")");
+  if (const tinyxml2::XMLElement* a = e->FirstChildElement("axis")) {
+    const char* xyz = a->Attribute("xyz");
+    if (!xyz) fail(file, l.what + ": <axis> without attribute 'xyz'");
+    l.axis = parseVector3(file, l.what + ": axis", "xyz", xyz);
+  }
+  return l;
+}
+
+/// The side of a loop element naming a link: <predecessor link>, <link1 link>, ...
+std::string readLoopLink(const std::string& file, const LoopElement& l,
+                         const tinyxml2::XMLElement* side, const char* side_name,
+                         const std::set<std::string>& links)
+{
+  if (!side) fail(file, l.what + ": missing <" + side_name + ">");
+  const std::string link = attributeOrEmpty(side, "link");
+  if (link.empty()) fail(file, l.what + ": <" + side_name + "> without attribute 'link'");
+  if (!links.count(link)) fail(file, l.what + ": unknown " + side_name + " link '" + link + "'");
+  return link;
+}
+
+std::vector<LoopElement> readLoops(const std::string& file, const tinyxml2::XMLElement* robot,
+                                   const std::set<std::string>& links)
+{
+  std::vector<LoopElement> loops;
+  for (const tinyxml2::XMLElement* e = robot->FirstChildElement(); e; e = e->NextSiblingElement()) {
+    const std::string kind = e->Name();
+    if (kind == "loop") {
+      LoopElement l = readLoopHead(file, e);
+      const tinyxml2::XMLElement* pred = e->FirstChildElement("predecessor");
+      const tinyxml2::XMLElement* succ = e->FirstChildElement("successor");
+      l.parent = readLoopLink(file, l, pred, "predecessor", links);
+      l.child = readLoopLink(file, l, succ, "successor", links);
+      l.origin = parsePose(file, l.what + ": predecessor origin", pred->FirstChildElement("origin"));
+      l.child_origin =
+          parsePose(file, l.what + ": successor origin", succ->FirstChildElement("origin"));
+      loops.push_back(l);
+    } else if (kind == "loop_joint") {
+      LoopElement l = readLoopHead(file, e);
+      const tinyxml2::XMLElement* l1 = e->FirstChildElement("link1");
+      const tinyxml2::XMLElement* l2 = e->FirstChildElement("link2");
+      l.parent = readLoopLink(file, l, l1, "link1", links);
+      l.child = readLoopLink(file, l, l2, "link2", links);
+      l.origin = parsePose(file, l.what + ": link1", l1);
+      l.child_origin = parsePose(file, l.what + ": link2", l2);
+      loops.push_back(l);
+    }
+  }
+  return loops;
+}
+
+Transform toTransform(const urdf::Pose& p)
+{
+  Transform t = Transform::Identity();
+  double x, y, z, w;
+  p.rotation.getQuaternion(x, y, z, w);
+  t.linear() = Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+  t.translation() = Vector3(p.position.x, p.position.y, p.position.z);
+  return t;
+}
+
+/// Link mass properties in the link frame: the inertial origin's xyz is the centre of mass, its
+/// rotation turns the tensor into the link frame, I_link = R I R^T.
+Inertia toInertia(const urdf::Link& link)
+{
+  Inertia in;
+  if (!link.inertial) return in;
+  const urdf::Inertial& u = *link.inertial;
+  const Transform o = toTransform(u.origin);
+  Matrix3 i;
+  i << u.ixx, u.ixy, u.ixz,  //
+      u.ixy, u.iyy, u.iyz,   //
+      u.ixz, u.iyz, u.izz;
+  in.mass = u.mass;
+  in.com = o.translation();
+  in.inertia = o.linear() * i * o.linear().transpose();
+  return in;
+}
+
+std::string readFile(const std::string& path)
+{
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, "cannot open the URDF file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) fail(path, "cannot read the URDF file");
+  return ss.str();
+}
+
+}  // namespace
 
 ModelBuilder loadUrdfBuilder(const std::string& urdf_path)
 {
-  throw InputError(urdf_path + ": URDF robots are not supported yet");
+  const std::string& file = urdf_path;
+  const std::string text = readFile(file);
+
+  // 1. Well-formedness, with a line number (urdfdom would only say that <robot> is missing).
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(text.c_str(), text.size()) != tinyxml2::XML_SUCCESS) {
+    const char* detail = doc.ErrorStr();
+    fail(file, "not well-formed XML (line " + std::to_string(doc.ErrorLineNum()) +
+                   "): " + (detail ? detail : doc.ErrorName()));
+  }
+  const tinyxml2::XMLElement* robot = doc.RootElement();
+  if (!robot || std::string(robot->Name()) != "robot")
+    fail(file, "expected a <robot> root element, found <" +
+                   std::string(robot ? robot->Name() : "") + ">");
+
+  // 2. <joint>s as written, in file order: types, and links with two parent joints.
+  std::vector<std::string> joint_order;
+  std::map<std::string, std::string> parent_joint_of;  // child link -> first joint naming it
+  for (const tinyxml2::XMLElement* e = robot->FirstChildElement("joint"); e;
+       e = e->NextSiblingElement("joint")) {
+    const std::string name = attributeOrEmpty(e, "name");
+    if (name.empty())
+      fail(file, "joint (line " + std::to_string(e->GetLineNum()) + "): missing attribute 'name'");
+    const std::string type = attributeOrEmpty(e, "type");
+    JointType jt;
+    if (!parseJointType(type, jt))
+      fail(file, "joint '" + name + "': unsupported type '" + type + "' (" + kSupportedTypes + ")");
+    if (e->FirstChildElement("mimic"))
+      fail(file, "joint '" + name + "': <mimic> is not supported (drive both joints instead)");
+    const std::string child = attributeOrEmpty(e->FirstChildElement("child"), "link");
+    if (!child.empty()) {
+      auto it = parent_joint_of.find(child);
+      if (it != parent_joint_of.end())
+        fail(file, "link '" + child + "' is the child of joints '" + it->second + "' and '" +
+                       name + "': declare the loop-closing one as <loop>");
+      parent_joint_of[child] = name;
+    }
+    joint_order.push_back(name);
+  }
+  std::vector<std::string> link_order;
+  for (const tinyxml2::XMLElement* e = robot->FirstChildElement("link"); e;
+       e = e->NextSiblingElement("link"))
+    link_order.push_back(attributeOrEmpty(e, "name"));
+
+  // 3. urdfdom, every error it logs fatal.
+  urdf::ModelInterfaceSharedPtr model;
+  {
+    std::lock_guard<std::mutex> lock(urdfdomMutex());
+    CapturingHandler handler;
+    {
+      ScopedCapture capture(handler);
+      try {
+        model = urdf::parseURDF(text);
+      } catch (const std::exception& e) {
+        handler.errors.push_back(e.what());
+      }
+    }
+    if (!handler.errors.empty() || !model) {
+      std::vector<std::string> msgs = handler.errors.empty() ? handler.warnings : handler.errors;
+      fail(file, "rejected by urdfdom: " +
+                     (msgs.empty() ? std::string("no model returned") : joinMessages(msgs)));
+    }
+  }
+  const urdf::LinkConstSharedPtr root = model->getRoot();
+  if (!root) fail(file, "no root link");
+
+  ModelBuilder b(root->name);
+  b.setName(model->getName());
+  try {
+    for (const auto& name : link_order) {
+      if (name == root->name) continue;
+      const urdf::LinkConstSharedPtr l = model->getLink(name);
+      if (!l) fail(file, "link '" + name + "': not found by urdfdom");
+      b.addLink(name, toInertia(*l));
+    }
+  } catch (const ModelError& e) {
+    fail(file, e.what());
+  }
+  // The root is the ground: its inertial, if any, never moves and is not needed.
+
+  // 4. Tree joints, parents before children (breadth first from the root, file order among
+  //    siblings); a link that the walk never reaches hangs in a cycle of joints off the tree.
+  std::map<std::string, std::vector<std::string>> joints_of_parent;
+  for (const auto& jn : joint_order) {
+    const urdf::JointConstSharedPtr j = model->getJoint(jn);
+    if (!j) fail(file, "joint '" + jn + "': not found by urdfdom");
+    joints_of_parent[j->parent_link_name].push_back(jn);
+  }
+  std::vector<std::string> frontier{root->name};
+  std::set<std::string> reached{root->name};
+  try {
+    for (std::size_t f = 0; f < frontier.size(); ++f) {
+      for (const auto& jn : joints_of_parent[frontier[f]]) {
+        const urdf::Joint& j = *model->getJoint(jn);
+        const std::string what = "joint '" + jn + "'";
+        JointType type = JointType::Fixed;
+        switch (j.type) {
+          case urdf::Joint::REVOLUTE:
+          case urdf::Joint::CONTINUOUS: type = JointType::Revolute; break;
+          case urdf::Joint::PRISMATIC: type = JointType::Prismatic; break;
+          case urdf::Joint::FIXED: type = JointType::Fixed; break;
+          default: fail(file, what + ": unsupported type (" + kSupportedTypes + ")");
+        }
+        const Transform origin = toTransform(j.parent_to_joint_origin_transform);
+        std::pair<Transform, Transform> placement{origin, Transform::Identity()};
+        if (type != JointType::Fixed) {
+          const Vector3 axis(j.axis.x, j.axis.y, j.axis.z);
+          try {
+            placement = originAxisPlacement<double>(origin, axis);
+          } catch (const std::invalid_argument& e) {
+            fail(file, what + ": " + e.what());
+          }
+        }
+        b.addJoint(jn, type, j.parent_link_name, j.child_link_name, placement.first,
+                   placement.second);
+        if (reached.insert(j.child_link_name).second) frontier.push_back(j.child_link_name);
+      }
+    }
+  } catch (const ModelError& e) {
+    fail(file, e.what());
+  }
+  std::string lost;
+  for (const auto& name : link_order)
+    if (!reached.count(name)) lost += (lost.empty() ? "'" : ", '") + name + "'";
+  if (!lost.empty())
+    fail(file, "not connected to the root link '" + root->name + "' through <joint>s: " + lost);
+
+  // 5. Loop-closing joints, in file order: the cut joints.
+  const std::set<std::string> links(link_order.begin(), link_order.end());
+  for (const LoopElement& l : readLoops(file, robot, links)) {
+    if (l.parent == l.child) fail(file, l.what + ": connects link '" + l.parent + "' to itself");
+    std::pair<Transform, Transform> placement{l.origin, l.child_origin.inverse()};
+    if (l.type != JointType::Fixed) {
+      try {
+        placement = originAxisPlacement<double>(l.origin, l.axis, l.child_origin);
+      } catch (const std::invalid_argument& e) {
+        fail(file, l.what + ": " + e.what());
+      }
+    }
+    try {
+      b.addJoint(l.name, l.type, l.parent, l.child, placement.first, placement.second);
+    } catch (const ModelError& e) {
+      fail(file, l.what + ": " + e.what());
+    }
+  }
+  return b;
 }
 
 }  // namespace mixedloop
