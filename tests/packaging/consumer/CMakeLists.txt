@@ -1,0 +1,10 @@
+# A project that uses mixedloop, by find_package or by add_subdirectory (CONSUME).
+cmake_minimum_required(VERSION 3.16)
+project(mixedloop_consumer LANGUAGES CXX)
+if(CONSUME STREQUAL "find_package")
+  find_package(mixedloop 0.1 REQUIRED)
+else()
+  add_subdirectory(${MIXEDLOOP_SOURCE} mixedloop)
+endif()
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE mixedloop::mixedloop)
