@@ -50,6 +50,11 @@ RunConfig parseRunConfig(const std::string& json_text, const std::string& path,
 /// builder whose ground is the URDF's root link. Throws InputError naming the file and element.
 ModelBuilder loadUrdfBuilder(const std::string& urdf_path);
 
+/// The mobility check of DESIGN.md section 2 at the start of the run (the estimates with the
+/// step-1 driven values); `message` (if given) receives "ok" or what is wrong, naming the loops,
+/// the numbers of unknowns and the ranks.
+MobilityReport checkStartMobility(const RunConfig& config, std::string* message = nullptr);
+
 /// Human-readable topology: tree, loops, driven and unknown variables, mobility (`mlrobot check`).
 std::string describeTopology(const RunConfig& config);
 

@@ -1,0 +1,181 @@
+// The step loop (`mlrobot run`) and the topology report (`mlrobot check`).
+
+#include <mixedloop/analysis.hpp>
+#include <mixedloop/errors.hpp>
+#include <mixedloop/io.hpp>
+#include <mixedloop/tables.hpp>
+
+#include <sstream>
+
+namespace mixedloop {
+namespace {
+
+std::string quoted(const std::string& s) { return "'" + s + "'"; }
+
+std::string variableName(const Model& m, int v)
+{
+  const Variable& var = m.variables[static_cast<std::size_t>(v)];
+  const auto& j = m.joints[static_cast<std::size_t>(var.joint)];
+  if (j.type == JointType::Cylindrical) return quoted(j.name) + "." + toString(var.kind);
+  return quoted(j.name);
+}
+
+std::string list(const std::vector<std::string>& items)
+{
+  std::string s;
+  for (const auto& i : items) s += (s.empty() ? "" : ", ") + i;
+  return s.empty() ? "none" : s;
+}
+
+std::string variables(const Model& m, const std::vector<int>& vars)
+{
+  std::vector<std::string> names;
+  for (int v : vars) names.push_back(variableName(m, v));
+  return list(names);
+}
+
+/// The loops of group g, by the names of their cut joints.
+std::string groupLoops(const Model& m, int g)
+{
+  std::vector<std::string> names;
+  for (int l : m.groups[static_cast<std::size_t>(g)].loops)
+    names.push_back(quoted(m.loops[static_cast<std::size_t>(l)].name));
+  return list(names);
+}
+
+std::string mobilityText(const Model& m, const MobilityReport& r)
+{
+  if (r.kind == MobilityReport::Kind::Ok) return "ok";
+  const auto& g = m.groups[static_cast<std::size_t>(r.group)];
+  std::ostringstream s;
+  s << (g.loops.size() > 1 ? "loops " : "loop ") << groupLoops(m, r.group) << " "
+    << (r.kind == MobilityReport::Kind::UnderDetermined ? "is under-determined" : "is over-determined")
+    << ": " << r.unknowns << " unknowns (" << variables(m, g.unknowns) << "), rank of J_u "
+    << r.rank_unknown << ", rank of [J_u J_d] " << r.rank_all << " with " << g.driven.size()
+    << " driven (" << variables(m, g.driven) << ")";
+  if (r.kind == MobilityReport::Kind::UnderDetermined)
+    s << ": the loop does not determine every unknown; drive " << (r.unknowns - r.rank_unknown)
+      << " more of its joints";
+  else
+    s << ": the driven motion is constrained by the loop; drive " << (r.rank_all - r.rank_unknown)
+      << " fewer of its joints";
+  return s.str();
+}
+
+/// The mobility check at the step-1 state (estimates and step-1 driven values).
+MobilityReport mobilityAtStart(const RunConfig& config, Data& data, VectorX& q, VectorX& qd,
+                               VectorX& qdd)
+{
+  q = config.q_start;
+  qd.setZero();
+  qdd.setZero();
+  setDrivenState(config.motion, 1, q, qd, qdd);
+  return checkMobility(config.model, data, q);
+}
+
+}  // namespace
+
+MobilityReport checkStartMobility(const RunConfig& config, std::string* message)
+{
+  Data data(config.model);
+  const int nv = config.model.nv();
+  VectorX q(nv), qd(nv), qdd(nv);
+  const MobilityReport r = mobilityAtStart(config, data, q, qd, qdd);
+  if (message) *message = mobilityText(config.model, r);
+  return r;
+}
+
+RunOutcome runAnalysis(const RunConfig& config, const std::string& output_directory)
+{
+  const Model& model = config.model;
+  Data data(model);
+  VectorX q(model.nv()), qd(model.nv()), qdd(model.nv());
+  RunOutcome outcome;
+  outcome.mobility = mobilityAtStart(config, data, q, qd, qdd);
+  if (!outcome.mobility)
+    throw InputError(config.path + ": " + mobilityText(model, outcome.mobility));
+
+  StepTables tables(model, config.units, config.output_frame);
+  tables.open(output_directory);
+  q = config.q_start;
+  for (int step = 1; step <= config.steps; ++step) {
+    setDrivenState(config.motion, step, q, qd, qdd);
+    const LoopClosureResult res = analyzeKinematics(model, data, q, qd, qdd, config.solver);
+    if (!res) {
+      outcome.failure = res;
+      outcome.failed_step = step;
+      const auto& loop = model.loops[static_cast<std::size_t>(res.loop)];
+      std::ostringstream s;
+      s.precision(3);
+      s << "step " << step << ": loop " << quoted(loop.name) << " (cut joint "
+        << quoted(model.joints[static_cast<std::size_t>(loop.cut_joint)].name);
+      if (model.groups[static_cast<std::size_t>(res.group)].loops.size() > 1)
+        s << ", solved with loops " << groupLoops(model, res.group);
+      s << "): " << toString(res.status) << " after " << res.iterations
+        << " iterations, residual " << res.residual << ", sigma_min/sigma_max " << res.sigma_min
+        << " (dead-point tolerance " << config.solver.dead_point_tolerance << ")";
+      if (res.status == SolveStatus::DeadPoint)
+        s << ": the loop Jacobian lost rank (a locking position)";
+      else
+        s << ": the loop does not close from here (the links cannot meet, or the estimates are "
+             "too far)";
+      s << "; steps 1-" << (step - 1) << " are complete in the tables";
+      outcome.message = s.str();
+      break;
+    }
+    tables.writeStep(step, data, q, qd, qdd);
+    outcome.steps_completed = step;
+  }
+  tables.close();
+  return outcome;
+}
+
+std::string describeTopology(const RunConfig& config)
+{
+  const Model& m = config.model;
+  std::ostringstream s;
+  s << "robot: " << (m.name.empty() ? config.path : m.name) << "\n";
+  s << "links: " << (m.nlinks() - 1) << " (ground " << quoted(m.links[0].name) << ")\n";
+  s << "tree:\n";
+  for (int j : m.tree_order) {
+    const auto& jt = m.joints[static_cast<std::size_t>(j)];
+    s << "  " << quoted(m.links[static_cast<std::size_t>(jt.parent)].name) << " -> "
+      << quoted(m.links[static_cast<std::size_t>(jt.child)].name) << "  joint " << quoted(jt.name)
+      << " (" << toString(jt.type) << (jt.driven ? ", driven" : "") << ")\n";
+  }
+  s << "loops: " << m.loops.size() << "\n";
+  for (std::size_t l = 0; l < m.loops.size(); ++l) {
+    const auto& loop = m.loops[l];
+    std::vector<std::string> joints;
+    for (int j : loop.joints) joints.push_back(quoted(m.joints[static_cast<std::size_t>(j)].name));
+    const auto& cut = m.joints[static_cast<std::size_t>(loop.cut_joint)];
+    s << "  loop " << quoted(loop.name) << ": cut joint " << quoted(cut.name) << " ("
+      << quoted(m.links[static_cast<std::size_t>(cut.parent)].name) << " -> "
+      << quoted(m.links[static_cast<std::size_t>(cut.child)].name) << "), joints " << list(joints)
+      << ", unknowns " << variables(m, [&] {
+           std::vector<int> u;
+           for (int v : loop.variables)
+             if (!m.variables[static_cast<std::size_t>(v)].driven) u.push_back(v);
+           return u;
+         }()) << "\n";
+  }
+  s << "driven variables: " << m.driven_variables.size() << " (" << variables(m, m.driven_variables)
+    << ")\n";
+  s << "unknown variables: " << m.unknown_variables.size() << " ("
+    << variables(m, m.unknown_variables) << ")\n";
+  // Degrees of freedom: the variables less the independent loop constraints at the start.
+  Data data(m);
+  VectorX q(m.nv()), qd(m.nv()), qdd(m.nv());
+  const MobilityReport r = mobilityAtStart(config, data, q, qd, qdd);
+  if (r)
+    s << "degrees of freedom: " << m.driven_variables.size()
+      << " (the driven variables; the loops determine the " << m.unknown_variables.size()
+      << " unknowns)\n";
+  else
+    s << "degrees of freedom: not determined (see mobility)\n";
+  s << "mobility at step 1: " << mobilityText(m, r) << "\n";
+  s << "steps: " << config.steps << "\n";
+  return s.str();
+}
+
+}  // namespace mixedloop
