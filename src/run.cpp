@@ -119,7 +119,10 @@ RunOutcome runAnalysis(const RunConfig& config, const std::string& output_direct
       else
         s << ": the loop does not close from here (the links cannot meet, or the estimates are "
              "too far)";
-      s << "; steps 1-" << (step - 1) << " are complete in the tables";
+      if (step > 1)
+        s << "; steps 1-" << (step - 1) << " are complete in the tables";
+      else
+        s << "; no step is complete";
       outcome.message = s.str();
       break;
     }
