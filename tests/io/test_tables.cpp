@@ -1,0 +1,229 @@
+// The step tables: shortest round-trip numbers, CSV quoting, headers and rows, and a step loop
+// (setDrivenState, analyzeKinematics, writeStep) that allocates nothing once warmed up.
+
+#include "catch.hpp"
+#include "io/csv_reader.hpp"
+
+#include <mixedloop/analysis.hpp>
+#include <mixedloop/io.hpp>
+#include <mixedloop/tables.hpp>
+
+#include <atomic>
+#include <clocale>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <new>
+#include <random>
+
+// Counts every allocation of this executable; the step loop must make none.
+namespace {
+std::atomic<long> g_allocations{0};
+}
+void* operator new(std::size_t n)
+{
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace mixedloop;
+using mixedloop_test::readCsv;
+using mixedloop_test::toNumber;
+
+namespace {
+
+std::uint64_t bits(double x)
+{
+  std::uint64_t b;
+  std::memcpy(&b, &x, sizeof b);
+  return b;
+}
+
+/// Significant digits of a decimal string (mantissa digits, leading zeros dropped).
+int significantDigits(const std::string& s)
+{
+  std::string m = s.substr(0, s.find_first_of("eE"));
+  std::string d;
+  for (char c : m)
+    if (c >= '0' && c <= '9') d += c;
+  const auto first = d.find_first_not_of('0');
+  if (first == std::string::npos) return 1;
+  d = d.substr(first);
+  const auto last = d.find_last_not_of('0');
+  return static_cast<int>(last + 1);
+}
+
+}  // namespace
+
+TEST_CASE("numbers are written in the shortest form that reads back bit-exactly")
+{
+  CHECK(formatNumber(0.1) == "0.1");
+  CHECK(formatNumber(100.0) == "100");
+  CHECK(formatNumber(-2.5) == "-2.5");
+  CHECK(formatNumber(0.0) == "0");
+  CHECK(formatNumber(1e-5) == "1e-05");
+  CHECK(formatNumber(1.0 / 3.0) == "0.3333333333333333");
+
+  std::mt19937_64 rng(20261213);
+  std::uniform_real_distribution<double> uni(-1000.0, 1000.0);
+  int checked = 0;
+  for (int i = 0; i < 20000; ++i) {
+    double x;
+    if (i % 2 == 0) {
+      const std::uint64_t b = rng();
+      std::memcpy(&x, &b, sizeof x);  // any bit pattern: every exponent
+      if (!std::isfinite(x)) continue;
+    } else {
+      x = uni(rng);
+    }
+    const std::string s = formatNumber(x);
+    INFO(s);
+    REQUIRE(s.size() <= 32);
+    CHECK(s.find(',') == std::string::npos);
+    // Reads back to the very same bits.
+    const double y = std::strtod(s.c_str(), nullptr);
+    CHECK(bits(y) == bits(x));
+    // Shortest: no longer than the shortest printf %.Ng form that reads back (std::to_chars
+    // picks fixed or scientific notation, whichever is shorter).
+    for (int n = 1; n <= 17; ++n) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.*g", n, x);
+      if (std::strtod(buf, nullptr) != x) continue;
+      INFO("printf: " << buf);
+      CHECK(s.size() <= std::strlen(buf));
+      CHECK(significantDigits(s) >= n);  // and not fewer digits than the value needs
+      break;
+    }
+    ++checked;
+  }
+  CHECK(checked > 15000);
+  // Extremes.
+  for (double x : {std::numeric_limits<double>::max(), std::numeric_limits<double>::lowest(),
+                   std::numeric_limits<double>::min(), std::numeric_limits<double>::denorm_min(),
+                   -0.0}) {
+    const std::string s = formatNumber(x);
+    CHECK(bits(std::strtod(s.c_str(), nullptr)) == bits(x));
+  }
+}
+
+TEST_CASE("numbers do not depend on the locale")
+{
+  const char* old = std::setlocale(LC_ALL, nullptr);
+  const std::string saved = old ? old : "C";
+  bool switched = false;
+  for (const char* loc : {"de_DE.UTF-8", "de_DE.utf8", "fr_FR.UTF-8", "fr_FR.utf8"})
+    if (std::setlocale(LC_ALL, loc)) {
+      switched = true;
+      break;
+    }
+  CHECK(formatNumber(1.5) == "1.5");
+  CHECK(formatNumber(-1234.25) == "-1234.25");
+  std::setlocale(LC_ALL, saved.c_str());
+  if (!switched) WARN("no comma-decimal locale installed: checked in the C locale only");
+}
+
+TEST_CASE("CSV fields are quoted only when needed")
+{
+  CHECK(csvField("j1") == "j1");
+  CHECK(csvField("a,b") == "\"a,b\"");
+  CHECK(csvField("say \"hi\"") == "\"say \"\"hi\"\"\"");
+  CHECK(csvField("two\nlines") == "\"two\nlines\"");
+  const auto rec = mixedloop_test::parseCsv(csvField("a,b") + "," + csvField("say \"hi\"") + "\n");
+  REQUIRE(rec.size() == 1);
+  CHECK(rec[0] == std::vector<std::string>{"a,b", "say \"hi\""});
+}
+
+TEST_CASE("tables: headers, one row per step and entity, angles in units.angle")
+{
+  namespace fs = std::filesystem;
+  RunConfig c = loadRunConfig(std::string(MIXEDLOOP_SOURCE_DIR) + "/data/examples/four_bar.json");
+  const std::string dir = std::string(MIXEDLOOP_BINARY_DIR) + "/io_tables";
+  fs::remove_all(dir);
+  const RunOutcome out = runAnalysis(c, dir);
+  REQUIRE(out.ok());
+  REQUIRE(out.steps_completed == c.steps);
+  for (int t = 0; t < static_cast<int>(StepTables::Table::Count); ++t) {
+    const auto table = static_cast<StepTables::Table>(t);
+    const std::string path = dir + "/" + StepTables::fileName(table);
+    const std::string text = mixedloop_test::readFile(path);
+    CHECK(text.rfind(StepTables::header(table), 0) == 0);
+  }
+  const auto joints = readCsv(dir + "/joints.csv");
+  CHECK(joints.header == std::vector<std::string>{"step", "joint", "var", "q", "qd", "qdd"});
+  REQUIRE(joints.rows.size() == static_cast<std::size_t>(c.steps * c.model.nv()));
+  // Driven j1: 60 + 5 (k - 1) degrees, rate 2 rad/s, acceleration 0.5 rad/s^2, as given.
+  for (const auto& row : joints.rows) {
+    CHECK(row.at("var") == "theta");
+    if (row.at("joint") != "j1") continue;
+    const double k = toNumber(row.at("step"));
+    CHECK(toNumber(row.at("q")) == Approx(60 + 5 * (k - 1)).epsilon(1e-14));
+    CHECK(toNumber(row.at("qd")) == 2.0);
+    CHECK(toNumber(row.at("qdd")) == 0.5);
+  }
+  const auto points = readCsv(dir + "/points.csv");
+  CHECK(points.header.size() == 12);
+  CHECK(points.rows.size() == static_cast<std::size_t>(c.steps) * c.model.points.size());
+  const auto links = readCsv(dir + "/links.csv");
+  CHECK(links.header == std::vector<std::string>{"step", "link", "wx", "wy", "wz", "alpha_x", "alpha_y", "alpha_z"});
+  CHECK(links.rows.size() == static_cast<std::size_t>(c.steps * (c.model.nlinks() - 1)));  // not ground
+  for (const auto& row : links.rows) CHECK(row.at("link") != "ground");
+  const auto solver = readCsv(dir + "/solver.csv");
+  CHECK(solver.header == std::vector<std::string>{"step", "loop", "iterations", "residual", "sigma_min"});
+  REQUIRE(solver.rows.size() == static_cast<std::size_t>(c.steps));
+  for (const auto& row : solver.rows) {
+    CHECK(row.at("loop") == "j4");
+    CHECK(toNumber(row.at("residual")) <= c.solver.tolerance * 10);
+  }
+  // Prismatic positions are lengths: the slider of the slider-crank.
+  RunConfig sc = loadRunConfig(std::string(MIXEDLOOP_SOURCE_DIR) + "/data/examples/slider_crank.json");
+  fs::remove_all(dir + "_sc");
+  REQUIRE(runAnalysis(sc, dir + "_sc").ok());
+  for (const auto& row : readCsv(dir + "_sc/joints.csv").rows)
+    if (row.at("joint") == "slide") {
+      CHECK(row.at("var") == "s");
+      CHECK(toNumber(row.at("q")) == 2.0 + 0.25 * (toNumber(row.at("step")) - 1));
+    }
+}
+
+TEST_CASE("the step loop allocates nothing per step")
+{
+  namespace fs = std::filesystem;
+  const RunConfig c = loadRunConfig(std::string(MIXEDLOOP_SOURCE_DIR) + "/data/kulkarni1985/config.json");
+  const std::string dir = std::string(MIXEDLOOP_BINARY_DIR) + "/io_noalloc";
+  fs::remove_all(dir);
+  const Model& m = c.model;
+  Data data(m);
+  VectorX q = c.q_start, qd = VectorX::Zero(m.nv()), qdd = VectorX::Zero(m.nv());
+  StepTables tables(m, c.units, c.output_frame);
+  tables.open(dir);
+  const std::size_t capacity = tables.capacity();
+  // The same loop as runAnalysis, over many steps.
+  const int steps = 40;
+  long during = 0;
+  for (int step = 1; step <= steps; ++step) {
+    const long before = g_allocations.load();
+    setDrivenState(c.motion, step, q, qd, qdd);
+    const LoopClosureResult r = analyzeKinematics(m, data, q, qd, qdd, c.solver);
+    REQUIRE(r);
+    tables.writeStep(step, data, q, qd, qdd);
+    during += g_allocations.load() - before;
+  }
+  tables.close();
+  CHECK(during == 0);
+  {  // the counter does count
+    const long before = g_allocations.load();
+    std::vector<double> v(100);
+    CHECK(g_allocations.load() > before);
+  }
+  CHECK(tables.capacity() == capacity);  // sized up front: no growth either
+  CHECK(readCsv(dir + "/joints.csv").rows.size() == static_cast<std::size_t>(steps * m.nv()));
+}
