@@ -167,6 +167,8 @@ class Reader {
   }
   long long integer(const json& v, const std::string& path) const
   {
+    if (v.is_number_unsigned() && v.get<unsigned long long>() > 1000000000000ULL)
+      fail(path, "integer out of range: " + v.dump());
     if (v.is_number_integer()) return v.get<long long>();  // signed and unsigned
     if (v.is_number_float()) fail(path, "expected an integer, got " + v.dump());
     fail(path, std::string("expected an integer, got ") + typeName(v));

@@ -138,7 +138,12 @@ std::string describeTopology(const RunConfig& config)
   const Model& m = config.model;
   std::ostringstream s;
   s << "robot: " << (m.name.empty() ? config.path : m.name) << "\n";
-  s << "links: " << (m.nlinks() - 1) << " (ground " << quoted(m.links[0].name) << ")\n";
+  {
+    std::vector<std::string> names;
+    for (int l = 1; l < m.nlinks(); ++l) names.push_back(quoted(m.links[static_cast<std::size_t>(l)].name));
+    s << "links: " << (m.nlinks() - 1) << " and the ground " << quoted(m.links[0].name) << " ("
+      << list(names) << ")\n";
+  }
   s << "tree:\n";
   for (int j : m.tree_order) {
     const auto& jt = m.joints[static_cast<std::size_t>(j)];

@@ -61,7 +61,7 @@ int main(int argc, char** argv)
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    std::cerr << "mlrobot: error: " << e.what() << "\nRun 'mlrobot --help' for usage.\n";
     return Usage;
   } catch (const mixedloop::InputError& e) {
     std::cerr << "mlrobot: error: " << e.what() << "\n";

@@ -282,6 +282,8 @@ TEST_CASE("errors name the file and the key path")
          j["motion"]["estimates"]["j6"] = 1;
        }, "test.json: motion.estimates.j6: joint 'j6' is fixed"},
       {"steps", [](json& j) { j["motion"]["steps"] = 0; }, "test.json: motion.steps: expected at least 1 step, got 0"},
+      {"steps out of range", [](json& j) { j["motion"]["steps"] = 18446744073709551615ULL; },
+       "test.json: motion.steps: integer out of range"},
       {"steps not an integer", [](json& j) { j["motion"]["steps"] = 2.5; }, "test.json: motion.steps: expected an integer, got 2.5"},
       {"angle unit", [](json& j) { j["units"]["angle"] = "grad"; }, "test.json: units.angle: unknown angle unit 'grad'"},
       {"output frame", [](json& j) { j["output"] = {{"frame", "world"}}; }, "test.json: output.frame: unknown frame 'world'"},
@@ -339,6 +341,26 @@ TEST_CASE("errors in the JSON text itself")
              Catch::Matchers::StartsWith("test.json: malformed JSON: line 3, column"));
   CHECK_THAT(errorOfText(""), Catch::Matchers::StartsWith("test.json: malformed JSON"));
   CHECK(errorOfText("[1, 2]") == "test.json: expected an object, got an array");
+}
+
+TEST_CASE("robot: a URDF path relative to the configuration's directory")
+{
+  json j = fourBar();
+  j.erase("links");
+  j.erase("joints");
+  j["robot"] = "robots/arm.urdf";
+  // Whatever the URDF loader says about the file, it is asked for the resolved path.
+  std::string msg;
+  try {
+    parseRunConfig(j.dump(), "cfg/test.json", "cfg");
+  } catch (const InputError& e) {
+    msg = e.what();
+  }
+  CHECK(msg.find("cfg/robots/arm.urdf") != std::string::npos);
+  j["robot"] = "";
+  CHECK(errorOf(j) == "test.json: robot: path is empty");
+  j["robot"] = 3;
+  CHECK(errorOf(j) == "test.json: robot: expected a string, got a number");
 }
 
 TEST_CASE("loadRunConfig reads a file and names it")
