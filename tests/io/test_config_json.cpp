@@ -363,6 +363,37 @@ TEST_CASE("robot: a URDF path relative to the configuration's directory")
   CHECK(errorOf(j) == "test.json: robot: expected a string, got a number");
 }
 
+TEST_CASE("robot: with a URDF, \"ground\" also names its root link")
+{
+  const json j = json::parse(R"({
+    "mlrobot": 1,
+    "robot": "pendulum.urdf",
+    "units": {"angle": "deg"},
+    "points": [{"name": "pivot", "link": "ground", "position": [0, 0, 1]},
+               {"name": "tip", "link": "arm", "position": [1, 0, 0]}],
+    "loads": [{"link": "arm", "point": [1, 0, 0], "force": [0, -1, 0]}],
+    "motion": {"steps": 2, "driven": [{"joint": "swing", "position": 90, "velocity": 1}]}
+  })");
+  const std::string dir = std::string(MIXEDLOOP_TEST_DATA_DIR) + "/io";
+  const RunConfig c = parseRunConfig(j.dump(), dir + "/pendulum.json", dir);
+  REQUIRE(c.model.links.front().name == "base");
+  REQUIRE(c.model.points.size() == 2);
+  CHECK(c.model.points[0].link == 0);
+  CHECK(c.model.links[static_cast<std::size_t>(c.model.points[1].link)].name == "arm");
+  CHECK(c.model.links[static_cast<std::size_t>(c.model.findLink("arm"))].inertia.mass == 1.0);
+  // units.angle applies to the run file's numbers; the URDF itself is in radians.
+  CHECK(drivenOf(c, var(c.model, "swing")).position == Approx(kPi / 2));
+  // A load on the ground (by either name) is refused.
+  json bad = j;
+  bad["loads"][0]["link"] = "ground";
+  try {
+    parseRunConfig(bad.dump(), "p.json", dir);
+    FAIL("no error");
+  } catch (const InputError& e) {
+    CHECK_THAT(std::string(e.what()), Catch::Matchers::StartsWith("p.json: loads[0]: a load on the ground link has no effect"));
+  }
+}
+
 TEST_CASE("loadRunConfig reads a file and names it")
 {
   const std::string path = std::string(MIXEDLOOP_SOURCE_DIR) + "/data/examples/four_bar.json";
