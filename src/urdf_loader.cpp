@@ -18,6 +18,7 @@
 #include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -249,6 +250,24 @@ Inertia toInertia(const urdf::Link& link)
   return in;
 }
 
+/// tinyxml2's error in words: "mismatched element: XMLElement name=joint" for its
+/// "Error=XML_ERROR_MISMATCHED_ELEMENT ErrorID=14 (0xe) Line number=13: XMLElement name=joint".
+std::string xmlErrorText(const tinyxml2::XMLDocument& doc)
+{
+  std::string what = doc.ErrorName() ? doc.ErrorName() : "error";
+  const std::string prefix = "XML_ERROR_";
+  if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
+  for (char& c : what) c = c == '_' ? ' ' : static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string full = doc.ErrorStr() ? doc.ErrorStr() : "";
+  const std::string marker = "Line number=";
+  const auto at = full.find(marker);
+  if (at != std::string::npos) {
+    const auto colon = full.find(": ", at);
+    if (colon != std::string::npos) what += ": " + full.substr(colon + 2);
+  }
+  return what;
+}
+
 std::string readFile(const std::string& path)
 {
   std::ifstream in(path, std::ios::binary);
@@ -268,11 +287,11 @@ ModelBuilder loadUrdfBuilder(const std::string& urdf_path)
 
   // 1. Well-formedness, with a line number (urdfdom would only say that <robot> is missing).
   tinyxml2::XMLDocument doc;
-  if (doc.Parse(text.c_str(), text.size()) != tinyxml2::XML_SUCCESS) {
-    const char* detail = doc.ErrorStr();
-    fail(file, "not well-formed XML (line " + std::to_string(doc.ErrorLineNum()) +
-                   "): " + (detail ? detail : doc.ErrorName()));
-  }
+  if (doc.Parse(text.c_str(), text.size()) != tinyxml2::XML_SUCCESS)
+    fail(file, "not well-formed XML" +
+                   (doc.ErrorLineNum() > 0 ? " (line " + std::to_string(doc.ErrorLineNum()) + ")"
+                                           : std::string()) +
+                   ": " + xmlErrorText(doc));
   const tinyxml2::XMLElement* robot = doc.RootElement();
   if (!robot || std::string(robot->Name()) != "robot")
     fail(file, "expected a <robot> root element, found <" +

@@ -1,0 +1,36 @@
+<?xml version="1.0"?>
+<!-- Defect: <mass/> without a value (urdfdom logs an error, drops the whole inertial and carries on with a massless link). -->
+<robot name="fourbar">
+  <link name="base"/>
+  <link name="crank">
+    <inertial>
+      <origin xyz="0.5 0 0"/>
+      <mass/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0.04" iyz="0" izz="0.04"/>
+    </inertial>
+  </link>
+  <link name="coupler"/>
+  <link name="rocker"/>
+  <joint name="j1" type="continuous">
+    <parent link="base"/>
+    <child link="crank"/>
+    <axis xyz="0 0 1"/>
+  </joint>
+  <joint name="j2" type="continuous">
+    <parent link="crank"/>
+    <child link="coupler"/>
+    <origin xyz="1 0 0"/>
+    <axis xyz="0 0 1"/>
+  </joint>
+  <joint name="j3" type="continuous">
+    <parent link="coupler"/>
+    <child link="rocker"/>
+    <origin xyz="3 0 0"/>
+    <axis xyz="0 0 1"/>
+  </joint>
+  <loop name="j4" type="continuous">
+    <predecessor link="rocker"><origin xyz="2.5 0 0"/></predecessor>
+    <successor link="base"><origin xyz="-2 0 0"/></successor>
+    <axis xyz="0 0 1"/>
+  </loop>
+</robot>

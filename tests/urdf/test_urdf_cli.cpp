@@ -1,0 +1,122 @@
+// mlrobot with URDF robots:
+// - every bad URDF in data/invalid/ (one defect per file), run through the small configuration
+//   beside this test that points at it (tests/urdf/invalid/NAME.json): exit 3, one diagnostic
+//   line "mlrobot: error: FILE: what" naming the URDF file and the element, nothing written, and
+//   nothing of urdfdom's own console output on the terminal;
+// - the URDF configurations of data/urdf/ run and check successfully, as the README shows.
+
+#include "catch.hpp"
+#include "cli/run_command.hpp"
+
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+using mixedloop_test::runCommand;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kSource = MIXEDLOOP_SOURCE_DIR;
+const std::string kConfigs = kSource + "/tests/urdf/invalid";
+
+/// What the diagnostic of each bad URDF must say, after "FILE: ".
+const std::map<std::string, std::vector<std::string>> kExpected = {
+    {"urdf_not_well_formed", {"not well-formed XML (line 13): mismatched element"}},
+    {"urdf_missing_link", {"rejected by urdfdom: ", "child link [rocker] of joint [j3] not found"}},
+    {"urdf_no_links", {"rejected by urdfdom: No link elements found"}},
+    {"urdf_two_parents",
+     {"link 'rocker' is the child of joints 'j3' and 'j4': declare the loop-closing one as <loop>"}},
+    {"urdf_loop_unknown_link", {"loop 'j4': unknown successor link 'ground'"}},
+    {"urdf_loop_joint_unknown_link", {"loop_joint 'j4': unknown link1 link 'rocket'"}},
+    {"urdf_floating_joint", {"joint 'j3': unsupported type 'floating'"}},
+    {"urdf_loop_missing_type", {"loop 'j4': missing attribute 'type'"}},
+    {"urdf_mass_without_value",
+     {"rejected by urdfdom: ", "mass element must have value attribute", "Link [crank]"}},
+    {"urdf_negative_mass", {"link 'coupler': mass is negative"}},
+    {"urdf_zero_axis", {"loop 'j4': axis must be a non-zero finite vector"}},
+    {"urdf_non_finite", {"loop 'j4': successor origin: xyz '-2 1e999 0': numbers must be finite"}},
+    {"urdf_not_connected",
+     {"not connected to the root link 'base' through <joint>s: 'coupler', 'rocker'"}},
+};
+
+std::string outRoot()
+{
+  const std::string d = std::string(MIXEDLOOP_BINARY_DIR) + "/urdf_cli";
+  fs::create_directories(d);
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("every bad URDF in data/invalid has a configuration here and an expectation")
+{
+  std::set<std::string> urdfs, configs, expected;
+  for (const auto& e : fs::directory_iterator(kSource + "/data/invalid"))
+    if (e.path().extension() == ".urdf") urdfs.insert(e.path().stem().string());
+  for (const auto& e : fs::directory_iterator(kConfigs))
+    if (e.path().extension() == ".json") configs.insert(e.path().stem().string());
+  for (const auto& [name, f] : kExpected) expected.insert(name);
+  CHECK(urdfs.size() >= 10);
+  CHECK(urdfs == configs);
+  CHECK(urdfs == expected);
+}
+
+TEST_CASE("mlrobot run on each bad URDF: exit 3, the file and the element named")
+{
+  const std::string root = outRoot();
+  for (const auto& [name, fragments] : kExpected) {
+    const std::string config = kConfigs + "/" + name + ".json";
+    const std::string out = root + "/" + name + ".d";
+    fs::remove_all(out);
+    const auto r = runCommand({MIXEDLOOP_MLROBOT, "run", config, "-o", out}, root + "/" + name);
+    INFO(name << ": exit " << r.exit_code << ", stderr: " << r.err);
+    CHECK(r.exit_code == 3);
+    // One line (urdfdom's console_bridge output captured, not printed), naming the URDF.
+    CHECK(r.err.rfind("mlrobot: error: ", 0) == 0);
+    CHECK(r.err.find('\n') == r.err.size() - 1);
+    const std::string file_part = "data/invalid/" + name + ".urdf: ";
+    const auto at = r.err.find(file_part);
+    REQUIRE(at != std::string::npos);
+    const std::string what = r.err.substr(at + file_part.size());
+    for (const auto& f : fragments) {
+      INFO("fragment: " << f);
+      CHECK(what.find(f) != std::string::npos);
+    }
+    CHECK(r.out.empty());
+    CHECK_FALSE(fs::exists(out));
+  }
+}
+
+TEST_CASE("mlrobot check on a bad URDF: exit 3")
+{
+  const auto r = runCommand({MIXEDLOOP_MLROBOT, "check", kConfigs + "/urdf_two_parents.json"},
+                            outRoot() + "/check_two_parents");
+  INFO(r.err);
+  CHECK(r.exit_code == 3);
+  CHECK(r.err.find("urdf_two_parents.urdf: link 'rocker' is the child of joints") != std::string::npos);
+}
+
+TEST_CASE("mlrobot run and check on the URDF robots of data/urdf")
+{
+  const std::string root = outRoot();
+  for (const char* name : {"fourbar", "kulkarni1985", "spatial_loop"}) {
+    const std::string config = kSource + "/data/urdf/" + name + ".json";
+    const std::string out = root + "/" + name + ".out";
+    fs::remove_all(out);
+    const auto r = runCommand({MIXEDLOOP_MLROBOT, "run", config, "-o", out}, root + "/" + name);
+    INFO(name << ": " << r.err);
+    CHECK(r.exit_code == 0);
+    CHECK(r.err.empty());
+    for (const char* t : {"joints.csv", "points.csv", "links.csv", "solver.csv"}) {
+      INFO(t);
+      CHECK(fs::exists(out + "/" + t));
+    }
+    const auto c = runCommand({MIXEDLOOP_MLROBOT, "check", config}, root + "/" + name + ".check");
+    CHECK(c.exit_code == 0);
+    CHECK(c.out.find("mobility at step 1: ok") != std::string::npos);
+    CHECK(c.out.find("loops: 1") != std::string::npos);
+  }
+}
