@@ -6,6 +6,8 @@
 #include <mixedloop/tables.hpp>
 
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 namespace mixedloop {
 namespace {
@@ -62,10 +64,25 @@ std::string mobilityText(const Model& m, const MobilityReport& r)
   return s.str();
 }
 
+/// Cheap size checks of a configuration built by hand rather than by the parser.
+void checkSizes(const RunConfig& config)
+{
+  const int nv = config.model.nv();
+  if (config.q_start.size() != nv)
+    throw std::invalid_argument("RunConfig::q_start: expected size " + std::to_string(nv) +
+                                ", got " + std::to_string(config.q_start.size()));
+  for (const auto& m : config.motion)
+    if (m.variable < 0 || m.variable >= nv ||
+        !config.model.variables[static_cast<std::size_t>(m.variable)].driven)
+      throw std::invalid_argument("RunConfig::motion: variable " + std::to_string(m.variable) +
+                                  " is not a driven variable of the model");
+}
+
 /// The mobility check at the step-1 state (estimates and step-1 driven values).
 MobilityReport mobilityAtStart(const RunConfig& config, Data& data, VectorX& q, VectorX& qd,
                                VectorX& qdd)
 {
+  checkSizes(config);
   q = config.q_start;
   qd.setZero();
   qdd.setZero();

@@ -194,6 +194,17 @@ TEST_CASE("tables: headers, one row per step and entity, angles in units.angle")
     }
 }
 
+TEST_CASE("runAnalysis checks the sizes of a hand-built configuration")
+{
+  RunConfig c = loadRunConfig(std::string(MIXEDLOOP_SOURCE_DIR) + "/data/examples/four_bar.json");
+  RunConfig wrong = c;
+  wrong.q_start = VectorX::Zero(c.model.nv() + 1);
+  CHECK_THROWS_AS(runAnalysis(wrong, std::string(MIXEDLOOP_BINARY_DIR) + "/io_sizes"), std::invalid_argument);
+  wrong = c;
+  wrong.motion[0].variable = c.model.nv();
+  CHECK_THROWS_AS(runAnalysis(wrong, std::string(MIXEDLOOP_BINARY_DIR) + "/io_sizes"), std::invalid_argument);
+}
+
 TEST_CASE("the step loop allocates nothing per step")
 {
   namespace fs = std::filesystem;
