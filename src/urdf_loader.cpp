@@ -18,6 +18,7 @@
 #include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -325,6 +326,11 @@ ModelBuilder loadUrdfBuilder(const std::string& urdf_path)
   for (const tinyxml2::XMLElement* e = robot->FirstChildElement("link"); e;
        e = e->NextSiblingElement("link"))
     link_order.push_back(attributeOrEmpty(e, "name"));
+  if (!link_order.empty() &&
+      std::all_of(link_order.begin(), link_order.end(),
+                  [&](const std::string& l) { return parent_joint_of.count(l) > 0; }))
+    fail(file, "no root link: every link is the child of a <joint>, so a <joint> closes a loop "
+               "into the root: declare the loop-closing one as <loop>");
 
   // 3. urdfdom, every error it logs fatal.
   urdf::ModelInterfaceSharedPtr model;

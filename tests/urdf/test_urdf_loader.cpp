@@ -436,6 +436,15 @@ TEST_CASE("bad URDF: InputError naming the file and the element")
           <joint name="jb" type="continuous"><parent link="b"/><child link="c"/></joint>
           <joint name="jc" type="continuous"><parent link="a"/><child link="c"/></joint></robot>)",
        {"link 'c' is the child of joints 'jb' and 'jc': declare the loop-closing one as <loop>"}},
+      {"no_root",
+       R"(<robot name="r"><link name="a"/><link name="b"/>
+          <joint name="ja" type="continuous"><parent link="a"/><child link="b"/></joint>
+          <joint name="jb" type="continuous"><parent link="b"/><child link="a"/></joint></robot>)",
+       {"no root link: every link is the child of a <joint>", "declare the loop-closing one as <loop>"}},
+      {"two_roots", "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/></robot>",
+       {"rejected by urdfdom", "Two root links found"}},
+      {"revolute_without_limits", twoLinks("<joint name=\"j1\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint>"),
+       {"rejected by urdfdom", "does not specify limits"}},
       {"floating", twoLinks("<joint name=\"j3\" type=\"floating\"><parent link=\"a\"/><child link=\"b\"/></joint>"),
        {"joint 'j3': unsupported type 'floating'"}},
       {"planar", twoLinks("<joint name=\"j3\" type=\"planar\"><parent link=\"a\"/><child link=\"b\"/><axis xyz=\"0 0 1\"/></joint>"),
