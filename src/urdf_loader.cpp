@@ -19,6 +19,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -39,34 +40,62 @@ namespace {
   throw InputError(file + ": " + what);
 }
 
-/// Collects what urdfdom logs during one parse (console_bridge has one process-wide handler:
-/// installed for the duration of the parse under a mutex, the previous handler and log level
-/// restored afterwards).
-class CapturingHandler : public console_bridge::OutputHandler {
- public:
-  void log(const std::string& text, console_bridge::LogLevel level, const char* /*filename*/,
-           int /*line*/) override
-  {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR)
-      errors.push_back(text);
-    else if (level == console_bridge::CONSOLE_BRIDGE_LOG_WARN)
-      warnings.push_back(text);
-  }
+/// What urdfdom logged during one parse.
+struct UrdfdomLog {
   std::vector<std::string> errors;
   std::vector<std::string> warnings;
 };
 
+/// console_bridge has one process-wide handler, and `restorePreviousOutputHandler` swaps the
+/// current and the previous one, so the handler installed for a parse stays reachable as the
+/// "previous" handler afterwards. Hence one handler for the life of the process (never
+/// destroyed): while a parse runs it collects into that parse's log; otherwise it prints as
+/// console_bridge's standard handler does.
+class CapturingHandler : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char* filename,
+           int line) override
+  {
+    // console_bridge calls this under its own lock; the sink is set before the handler is
+    // installed and cleared after it is removed.
+    UrdfdomLog* sink = sink_.load();
+    if (!sink) {
+      standard_.log(text, level, filename, line);
+      return;
+    }
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR)
+      sink->errors.push_back(text);
+    else if (level == console_bridge::CONSOLE_BRIDGE_LOG_WARN)
+      sink->warnings.push_back(text);
+  }
+  void setSink(UrdfdomLog* sink) { sink_.store(sink); }
+
+ private:
+  std::atomic<UrdfdomLog*> sink_{nullptr};
+  console_bridge::OutputHandlerSTD standard_;
+};
+
+CapturingHandler& capturingHandler()
+{
+  static CapturingHandler* h = new CapturingHandler;  // intentionally never destroyed
+  return *h;
+}
+
+/// Installs the capturing handler and lowers the log level to warnings for the scope of one
+/// parse; restores the previous handler and level. Callers hold urdfdomMutex().
 class ScopedCapture {
  public:
-  explicit ScopedCapture(CapturingHandler& h) : level_(console_bridge::getLogLevel())
+  explicit ScopedCapture(UrdfdomLog& log) : level_(console_bridge::getLogLevel())
   {
-    console_bridge::useOutputHandler(&h);
+    capturingHandler().setSink(&log);
+    console_bridge::useOutputHandler(&capturingHandler());
     console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_WARN);
   }
   ~ScopedCapture()
   {
     console_bridge::setLogLevel(level_);
     console_bridge::restorePreviousOutputHandler();
+    capturingHandler().setSink(nullptr);
   }
   ScopedCapture(const ScopedCapture&) = delete;
   ScopedCapture& operator=(const ScopedCapture&) = delete;
@@ -336,17 +365,17 @@ ModelBuilder loadUrdfBuilder(const std::string& urdf_path)
   urdf::ModelInterfaceSharedPtr model;
   {
     std::lock_guard<std::mutex> lock(urdfdomMutex());
-    CapturingHandler handler;
+    UrdfdomLog log;
     {
-      ScopedCapture capture(handler);
+      ScopedCapture capture(log);
       try {
         model = urdf::parseURDF(text);
       } catch (const std::exception& e) {
-        handler.errors.push_back(e.what());
+        log.errors.push_back(e.what());
       }
     }
-    if (!handler.errors.empty() || !model) {
-      std::vector<std::string> msgs = handler.errors.empty() ? handler.warnings : handler.errors;
+    if (!log.errors.empty() || !model) {
+      const std::vector<std::string>& msgs = log.errors.empty() ? log.warnings : log.errors;
       fail(file, "rejected by urdfdom: " +
                      (msgs.empty() ? std::string("no model returned") : joinMessages(msgs)));
     }

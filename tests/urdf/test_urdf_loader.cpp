@@ -557,5 +557,14 @@ TEST_CASE("urdfdom's console_bridge output is captured into the message, and the
   // A good file leaves no trace either.
   (void)loadUrdfBuilder(kData + "/fourbar.urdf");
   CHECK(mine.count == 1);
+  // console_bridge's restore swaps the current and previous handlers: the loader's handler is
+  // now the "previous" one, and must stay valid (it prints as the standard handler does).
   console_bridge::restorePreviousOutputHandler();
+  CHECK(console_bridge::getOutputHandler() != nullptr);
+  CHECK(console_bridge::getOutputHandler() != &mine);
+  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_ERROR);
+  console_bridge::log(__FILE__, __LINE__, console_bridge::CONSOLE_BRIDGE_LOG_INFO, "filtered");
+  CHECK(mine.count == 1);
+  // Leave no pointer to `mine` behind.
+  console_bridge::useOutputHandler(console_bridge::getOutputHandler());
 }
