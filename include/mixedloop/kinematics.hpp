@@ -19,6 +19,72 @@ TransformTpl<S> jointMotion(const JointTpl<S>& j, const Eigen::MatrixBase<VecQ>&
   return m;
 }
 
+namespace detail {
+
+/// out = a * b for two isometries, written out: Eigen's Transform product goes through blocks of
+/// the 4 x 4 matrices, several times slower at this size. `out` must not alias a or b.
+template <typename S>
+inline void composeInto(const TransformTpl<S>& a, const TransformTpl<S>& b, TransformTpl<S>& out)
+{
+  const auto& A = a.matrix();
+  const auto& B = b.matrix();
+  auto& O = out.matrix();
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 3; ++r)
+      O(r, c) = A(r, 0) * B(0, c) + A(r, 1) * B(1, c) + A(r, 2) * B(2, c) + (c == 3 ? A(r, 3) : S(0));
+  O.row(3) << S(0), S(0), S(0), S(1);
+}
+
+/// Places tree or cut joint `ji` from its parent's placement: data.oMj[ji] = oMi[parent] * pre *
+/// Motion(q), and the base-frame axes of its variables. Motion = Rz(theta) Tz(s) acts on the
+/// columns: it turns columns x, y and moves the origin along z.
+template <typename S, typename VecQ>
+inline void placeJoint(const ModelTpl<S>& model, DataTpl<S>& data, const Eigen::MatrixBase<VecQ>& q,
+                       int ji)
+{
+  const auto& j = model.joints[static_cast<std::size_t>(ji)];
+  TransformTpl<S>& f = data.oMj[static_cast<std::size_t>(ji)];
+  composeInto(data.oMi[static_cast<std::size_t>(j.parent)], j.pre, f);
+  auto& F = f.matrix();
+  if (j.var_theta >= 0) {
+    const S t = q[j.var_theta];
+    const S c = std::cos(t), s = std::sin(t);
+    for (int r = 0; r < 3; ++r) {
+      const S x = F(r, 0), y = F(r, 1);
+      F(r, 0) = c * x + s * y;
+      F(r, 1) = c * y - s * x;
+    }
+    auto& xi = data.axis[static_cast<std::size_t>(j.var_theta)];
+    const Vector3Tpl<S> z = F.template block<3, 1>(0, 2);
+    xi.template head<3>() = F.template block<3, 1>(0, 3).cross(z);
+    xi.template tail<3>() = z;
+  }
+  if (j.var_s >= 0) {
+    const S d = q[j.var_s];
+    for (int r = 0; r < 3; ++r) F(r, 3) += d * F(r, 2);
+    auto& xi = data.axis[static_cast<std::size_t>(j.var_s)];
+    xi.template head<3>() = F.template block<3, 1>(0, 2);
+    xi.template tail<3>().setZero();
+    if (j.var_theta >= 0) {
+      // The angle's axis passes through the joint origin, which the slide has moved.
+      auto& xt = data.axis[static_cast<std::size_t>(j.var_theta)];
+      xt.template head<3>() = F.template block<3, 1>(0, 3).cross(F.template block<3, 1>(0, 2));
+    }
+  }
+}
+
+/// Places tree joint `ji` and its child link.
+template <typename S, typename VecQ>
+inline void placeTreeJoint(const ModelTpl<S>& model, DataTpl<S>& data,
+                           const Eigen::MatrixBase<VecQ>& q, int ji)
+{
+  placeJoint(model, data, q, ji);
+  const auto& j = model.joints[static_cast<std::size_t>(ji)];
+  composeInto(data.oMj[static_cast<std::size_t>(ji)], j.post, data.oMi[static_cast<std::size_t>(j.child)]);
+}
+
+}  // namespace detail
+
 /// Reads q; fills data.oMi (every link), data.oMj (every joint, cut joints included) and
 /// data.axis (the base-frame unit twist of every variable).
 template <typename S, typename VecQ>
@@ -26,29 +92,8 @@ void updatePlacements(const ModelTpl<S>& model, DataTpl<S>& data, const Eigen::M
 {
   assert(q.size() == model.nv());
   data.oMi[0].setIdentity();
-  auto place = [&](int ji) {
-    const auto& j = model.joints[static_cast<std::size_t>(ji)];
-    TransformTpl<S>& f = data.oMj[static_cast<std::size_t>(ji)];
-    f = data.oMi[static_cast<std::size_t>(j.parent)] * j.pre * jointMotion(j, q);
-    const Vector3Tpl<S> z = f.linear().col(2);
-    if (j.var_theta >= 0) {
-      auto& xi = data.axis[static_cast<std::size_t>(j.var_theta)];
-      xi.template head<3>() = f.translation().cross(z);
-      xi.template tail<3>() = z;
-    }
-    if (j.var_s >= 0) {
-      auto& xi = data.axis[static_cast<std::size_t>(j.var_s)];
-      xi.template head<3>() = z;
-      xi.template tail<3>().setZero();
-    }
-    return f;
-  };
-  for (int ji : model.tree_order) {
-    const TransformTpl<S>& f = place(ji);
-    data.oMi[static_cast<std::size_t>(model.joints[static_cast<std::size_t>(ji)].child)] =
-        f * model.joints[static_cast<std::size_t>(ji)].post;
-  }
-  for (const auto& loop : model.loops) place(loop.cut_joint);
+  for (int ji : model.tree_order) detail::placeTreeJoint(model, data, q, ji);
+  for (const auto& loop : model.loops) detail::placeJoint(model, data, q, loop.cut_joint);
 }
 
 /// Reads qd and data.axis; fills data.v: V_child = V_parent + sum(axis * qd).
