@@ -19,6 +19,7 @@
 #include "io/csv_reader.hpp"
 
 #include <mixedloop/io.hpp>
+#include <mixedloop/mixedloop.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -187,6 +188,88 @@ TEST_CASE("thesis robot: URDF and JSON twin give the same step tables")
 TEST_CASE("spatial seven-joint loop: URDF and JSON twin give the same step tables")
 {
   checkTwins("spatial_loop", true);
+}
+
+namespace {
+
+/// Inverse dynamics, step by step through the library (until the step tables carry the
+/// reactions): the reaction wrench of every joint (base frame, moment about the joint origin, a
+/// point that both descriptions place alike) and the effort of every variable agree, which
+/// checks the URDF inertials (centres of mass in the other link frame, rotated inertial
+/// origins) against the twin's. Tolerance as for the tables, relative to the largest force,
+/// moment and effort of the run.
+void checkTwinDynamics(const std::string& name)
+{
+  const RunConfig a = loadRunConfig(kData + "/urdf/" + name + ".json");
+  const RunConfig b = loadRunConfig(kData + "/urdf/" + name + "_twin.json");
+  const Model& ma = a.model;
+  const Model& mb = b.model;
+  REQUIRE(ma.njoints() == mb.njoints());
+  REQUIRE(ma.nv() == mb.nv());
+  Data da(ma), db(mb);
+  VectorX qa = a.q_start, qda = VectorX::Zero(ma.nv()), qdda = qda;
+  VectorX qb = b.q_start, qdb = VectorX::Zero(mb.nv()), qddb = qdb;
+  struct Sample {
+    std::vector<Vector6> ra, rb;
+    VectorX ea, eb;
+  };
+  std::vector<Sample> samples;
+  double sf = 0, sm = 0, se = 0;
+  for (int step = 1; step <= a.steps; ++step) {
+    INFO("step " << step);
+    setDrivenState(a.motion, step, qa, qda, qdda);
+    setDrivenState(b.motion, step, qb, qdb, qddb);
+    REQUIRE(analyzeKinematics(ma, da, qa, qda, qdda, a.solver));
+    REQUIRE(analyzeKinematics(mb, db, qb, qdb, qddb, b.solver));
+    const DynamicsReport repa = computeDynamics(ma, da, qda);
+    const DynamicsReport repb = computeDynamics(mb, db, qdb);
+    // The library's own balance checks hold for both descriptions.
+    CHECK(repa.wrench_imbalance < 1e-9);
+    CHECK(repb.wrench_imbalance < 1e-9);
+    CHECK(repa.power_residual < 1e-9);
+    CHECK(repb.power_residual < 1e-9);
+    Sample s;
+    s.ea = da.effort;
+    s.eb = VectorX::Zero(ma.nv());
+    for (int j = 0; j < ma.njoints(); ++j) {
+      const auto& ja = ma.joints[static_cast<std::size_t>(j)];
+      const int jb = mb.findJoint(ja.name);
+      REQUIRE(jb >= 0);
+      const auto& jtb = mb.joints[static_cast<std::size_t>(jb)];
+      s.ra.push_back(da.reaction[static_cast<std::size_t>(j)]);
+      s.rb.push_back(db.reaction[static_cast<std::size_t>(jb)]);
+      if (ja.var_theta >= 0) s.eb[ja.var_theta] = db.effort[jtb.var_theta];
+      if (ja.var_s >= 0) s.eb[ja.var_s] = db.effort[jtb.var_s];
+      sf = std::max(sf, s.ra.back().head<3>().cwiseAbs().maxCoeff());
+      sm = std::max(sm, s.ra.back().tail<3>().cwiseAbs().maxCoeff());
+    }
+    se = std::max(se, s.ea.cwiseAbs().maxCoeff());
+    samples.push_back(s);
+  }
+  REQUIRE(sf > 0);  // not vacuous: there are loads
+  REQUIRE(sm > 0);
+  REQUIRE(se > 0);
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    INFO("step " << k + 1);
+    const Sample& s = samples[k];
+    for (std::size_t j = 0; j < s.ra.size(); ++j) {
+      INFO("joint " << ma.joints[j].name << ": " << s.ra[j].transpose() << " vs " << s.rb[j].transpose());
+      CHECK((s.ra[j].head<3>() - s.rb[j].head<3>()).cwiseAbs().maxCoeff() <= 1e-9 * sf);
+      CHECK((s.ra[j].tail<3>() - s.rb[j].tail<3>()).cwiseAbs().maxCoeff() <= 1e-9 * sm);
+    }
+    INFO("efforts " << s.ea.transpose() << " vs " << s.eb.transpose());
+    CHECK((s.ea - s.eb).cwiseAbs().maxCoeff() <= 1e-9 * se);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("URDF and JSON twin: the same reactions and efforts (four-bar, thesis robot, spatial loop)")
+{
+  for (const char* name : {"fourbar", "kulkarni1985", "spatial_loop"}) {
+    INFO(name);
+    checkTwinDynamics(name);
+  }
 }
 
 TEST_CASE("thesis robot: the URDF gives the kinematics of data/kulkarni1985/config.json")
