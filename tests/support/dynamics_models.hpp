@@ -313,6 +313,49 @@ inline Robot sliderCrankRobot(const SliderCrank& sc)
   return r;
 }
 
+/// A crank drive (angle on step 1, increment, rate, acceleration) and step-1 estimates of the
+/// loop's unknowns from the position closed form, a few degrees off.
+inline Run fourBarRun(const Robot& r, const FourBar& fb, bool cut_at_ground, int steps)
+{
+  Run run;
+  run.steps = steps;
+  const double phi = 20 * kDeg;
+  run.driven.push_back({r.var("A"), phi, 20 * kDeg, 3.0, 2.0});
+  const Vector3 B(fb.r1 * std::cos(phi), fb.r1 * std::sin(phi), 0), D(fb.d, 0, 0);
+  const Vector3 bd = D - B;
+  const double L = bd.norm();
+  const double x = (fb.r2 * fb.r2 - fb.r3 * fb.r3 + L * L) / (2 * L);
+  const double h = std::sqrt(fb.r2 * fb.r2 - x * x);
+  const Vector3 C = B + x * bd / L + fb.branch * h * Vector3(-bd.y(), bd.x(), 0) / L;
+  const double p2 = std::atan2((C - B).y(), (C - B).x()), p3 = std::atan2((C - D).y(), (C - D).x());
+  run.q_start = VectorX::Zero(r.model.nv());
+  run.q_start[r.var("B")] = p2 - phi + 0.05;
+  if (cut_at_ground) {
+    run.q_start[r.var("C")] = p3 + kPi - p2 - 0.04;
+    run.q_start[r.var("D")] = -(p3 + kPi) + 0.03;
+  } else {
+    run.q_start[r.var("D")] = p3 - 0.04;
+    run.q_start[r.var("C")] = p3 - p2 + 0.03;
+  }
+  return run;
+}
+
+inline Run sliderCrankRun(const Robot& r, const SliderCrank& sc, int steps)
+{
+  Run run;
+  run.steps = steps;
+  const double phi = 30 * kDeg;
+  run.driven.push_back({r.var("A"), phi, 25 * kDeg, 3.0, -2.0});
+  const double bx = sc.r * std::cos(phi), by = sc.r * std::sin(phi);
+  const double cx = bx + std::sqrt(sc.l * sc.l - (sc.e - by) * (sc.e - by));
+  const double psi = std::atan2(sc.e - by, cx - bx);
+  run.q_start = VectorX::Zero(r.model.nv());
+  run.q_start[r.var("B")] = psi - phi + 0.05;
+  run.q_start[r.var("P", true)] = cx - 0.1;
+  run.q_start[r.var("C")] = -psi + 0.04;
+  return run;
+}
+
 // ---------------------------------------------------------------------------------------------
 // A spatial 7R loop: seven revolute joints with axes in general directions (mobility 1, statically
 // determinate: six passive joints hold the six components of the cut joint's wrench).
