@@ -52,6 +52,17 @@ std::string stem(const std::string& column)
   return column;
 }
 
+bool isNumber(const std::string& s)
+{
+  if (s.empty()) return false;
+  try {
+    (void)toNumber(s);
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 std::string rowKey(const CsvTable& t, const std::map<std::string, std::string>& row)
 {
   std::string k;
@@ -104,7 +115,7 @@ void compareTable(const std::string& file, const Outcome& a, const Outcome& b, b
   for (const CsvTable* t : {&ta, &tb})
     for (const auto& r : t->rows)
       for (const auto& c : t->header)
-        if (!kKeyColumns.count(c) && !r.at(c).empty())
+        if (!kKeyColumns.count(c) && isNumber(r.at(c)))
           scale[stem(c)] = std::max(scale[stem(c)], std::abs(toNumber(r.at(c))));
 
   const bool solver = file == "solver.csv";
@@ -116,8 +127,10 @@ void compareTable(const std::string& file, const Outcome& a, const Outcome& b, b
     for (const auto& c : ta.header) {
       if (kKeyColumns.count(c)) continue;
       INFO("column " << c << ": " << ra.at(c) << " vs " << rb.at(c));
-      REQUIRE(ra.at(c).empty() == rb.at(c).empty());
-      if (ra.at(c).empty()) continue;
+      if (!isNumber(ra.at(c)) || !isNumber(rb.at(c))) {  // empty (a fixed joint's effort), text
+        CHECK(ra.at(c) == rb.at(c));
+        continue;
+      }
       const double x = toNumber(ra.at(c)), y = toNumber(rb.at(c));
       if (solver && c == "iterations") {
         CHECK(x == y);
