@@ -1,0 +1,173 @@
+// Self-consistency of the inverse dynamics on every step of every example (four-bar cut two ways,
+// slider-crank, the thesis robot with inertial data on all links, a spatial 7R loop with axes in
+// general directions): power balance and the wrench balance of every link hold to 1e-9 relative,
+// both as the library reports them and recomputed here independently:
+// - wrench balance: for every link, Newton-Euler about its centre of mass with the reported
+//   reactions (moved from the joint origins), weight and loads (dynamics_reference.hpp);
+// - power: sum(effort * qd) + the power of the loads against the rate of change of kinetic plus
+//   potential energy, taken by a five-point central difference of the energy along the motion
+//   (the loops closed again at t +- h, t +- 2h).
+// Passive joints' efforts are zero to rounding; staticIndeterminacy names fz, mx, my for planar
+// loops in z = const and nothing for the statically determinate spatial loop.
+
+#include "catch.hpp"
+#include "support/dynamics_reference.hpp"
+
+#include <algorithm>
+#include <set>
+
+using namespace mixedloop;
+using namespace mixedloop::test::dyn;
+
+namespace {
+
+struct Example {
+  std::string name;
+  Robot robot;
+  Run run;
+};
+
+std::vector<Example> examples()
+{
+  std::vector<Example> out;
+  const FourBar fb;
+  for (bool cut_at_ground : {true, false}) {
+    Example e{cut_at_ground ? "four-bar cut at D" : "four-bar cut at C", fourBarRobot(fb, cut_at_ground), {}};
+    e.robot.build();
+    e.run = fourBarRun(e.robot, fb, cut_at_ground, 18);
+    out.push_back(std::move(e));
+  }
+  {
+    const SliderCrank sc;
+    Example e{"slider-crank", sliderCrankRobot(sc), {}};
+    e.robot.build();
+    e.run = sliderCrankRun(e.robot, sc, 15);
+    out.push_back(std::move(e));
+  }
+  {
+    Example e{"thesis robot", thesisRobot(), {}};
+    e.robot.build();
+    e.run = thesisRun(e.robot);
+    out.push_back(std::move(e));
+  }
+  {
+    Example e{"thesis robot with a load and joint accelerations", thesisRobot(), {}};
+    e.robot.builder.addLoad("8", Vector3(0, 0, 0), Vector3(40, -25, 0), Vector3(0, 0, 30));
+    e.robot.build();
+    e.run = thesisRun(e.robot);
+    for (auto& d : e.run.driven) d.acceleration = 2.5;
+    out.push_back(std::move(e));
+  }
+  {
+    Example e{"spatial 7R loop", spatial7R(), {}};
+    e.robot.build();
+    e.run = spatial7RRun(e.robot);
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
+/// Energy at time t0 + tau along the motion of the step: the driven variables move with their
+/// (constant) acceleration, the loops are closed again from the step's solution.
+Energy energyAt(const Example& ex, const VectorX& q0, const VectorX& qd0, const VectorX& qdd0, double tau)
+{
+  const Model& m = ex.robot.model;
+  Data data(m);
+  VectorX q = q0, qd = qd0, qdd = qdd0;
+  for (int v : m.driven_variables) {
+    q[v] = q0[v] + qd0[v] * tau + 0.5 * qdd0[v] * tau * tau;
+    qd[v] = qd0[v] + qdd0[v] * tau;
+  }
+  SolverSettings tight;
+  tight.tolerance = 1e-14;  // the energy difference divides position errors by h
+  REQUIRE(analyzeKinematics(m, data, q, qd, qdd, tight));
+  return energy(ex.robot, data);
+}
+
+}  // namespace
+
+TEST_CASE("Power balance and per-link wrench balance on every step of every example")
+{
+  for (const Example& ex : examples()) {
+    const Model& m = ex.robot.model;
+    Data data(m);
+    VectorX q = ex.run.q_start, qd = VectorX::Zero(m.nv()), qdd = qd;
+    double worst_report = 0, worst_links = 0, worst_power = 0, worst_passive = 0;
+    for (int step = 1; step <= ex.run.steps; ++step) {
+      INFO(ex.name << ", step " << step);
+      REQUIRE(runKinematics(ex.robot, ex.run, step, data, q, qd, qdd));
+      const DynamicsReport rep = computeDynamics(m, data, qd);
+      // The library's own report.
+      CHECK(rep.wrench_imbalance < 1e-9);
+      CHECK(rep.power_residual < 1e-9);
+      worst_report = std::max({worst_report, rep.wrench_imbalance, rep.power_residual});
+
+      // Wrench balance of every link, about its centre of mass.
+      double scale = 0, worst = 0;
+      std::vector<Vector6> residuals;
+      for (int l = 1; l < m.nlinks(); ++l) {
+        double s = 0;
+        residuals.push_back(linkResidual(ex.robot, data, l, &s));
+        scale = std::max(scale, s);
+      }
+      for (const Vector6& r : residuals) worst = std::max(worst, r.norm());
+      CHECK(worst / scale < 1e-9);
+      worst_links = std::max(worst_links, worst / scale);
+
+      // Passive joints carry no effort along their axes.
+      double big = 0;
+      for (const Vector6& w : data.reaction) big = std::max(big, w.norm());
+      for (int v : m.unknown_variables) {
+        CHECK(std::abs(data.effort[v]) < 1e-12 * big);
+        worst_passive = std::max(worst_passive, std::abs(data.effort[v]) / big);
+      }
+
+      // Power against a five-point central difference of the energy along the motion.
+      double p_in = 0, p_scale = 0;
+      for (int v = 0; v < m.nv(); ++v) {
+        p_in += data.effort[v] * qd[v];
+        p_scale += std::abs(data.effort[v] * qd[v]);
+      }
+      const double p_loads = loadPower(m, data);
+      p_in += p_loads;
+      p_scale += std::abs(p_loads);
+      const double rate = std::max(1.0, qd.cwiseAbs().maxCoeff());
+      const double h = 1e-3 / rate;
+      const Energy e_m2 = energyAt(ex, q, qd, qdd, -2 * h), e_m1 = energyAt(ex, q, qd, qdd, -h);
+      const Energy e_p1 = energyAt(ex, q, qd, qdd, h), e_p2 = energyAt(ex, q, qd, qdd, 2 * h);
+      auto d5 = [&](double a2, double a1, double b1, double b2) { return (a2 - 8 * a1 + 8 * b1 - b2) / (12 * h); };
+      const double dk = d5(e_m2.kinetic, e_m1.kinetic, e_p1.kinetic, e_p2.kinetic);
+      const double dp = d5(e_m2.potential, e_m1.potential, e_p1.potential, e_p2.potential);
+      p_scale += std::abs(dk) + std::abs(dp);
+      const double power = std::abs(p_in - (dk + dp)) / p_scale;
+      INFO("sum(effort qd) + loads " << p_in << ", dE/dt " << dk + dp);
+      CHECK(power < 1e-9);
+      worst_power = std::max(worst_power, power);
+    }
+    WARN(ex.name << ": report " << worst_report << ", independent link balance " << worst_links
+                 << ", finite-difference power " << worst_power << ", passive efforts " << worst_passive);
+  }
+}
+
+TEST_CASE("staticIndeterminacy: fz, mx, my for planar loops in z = const, nothing for a determinate spatial loop")
+{
+  for (Example& ex : examples()) {
+    const Model& m = ex.robot.model;
+    Data data(m);
+    VectorX q = ex.run.q_start, qd = VectorX::Zero(m.nv()), qdd = qd;
+    REQUIRE(runKinematics(ex.robot, ex.run, 1, data, q, qd, qdd));
+    const auto ind = staticIndeterminacy(m, data);
+    INFO(ex.name);
+    REQUIRE(ind.size() == m.loops.size());
+    for (const auto& ic : ind) {
+      const std::set<std::string> got(ic.components.begin(), ic.components.end());
+      if (ex.name == "spatial 7R loop") {
+        CHECK(got.empty());
+        CHECK(ic.dimension == 0);
+      } else {
+        CHECK(got == std::set<std::string>{"fz", "mx", "my"});
+        CHECK(ic.dimension == 3);
+      }
+    }
+  }
+}
