@@ -35,7 +35,7 @@ struct RunConfig {
   int steps = 1;
   VectorX q_start;  ///< size nv: step-1 estimates of the unknowns (zero by default)
   SolverSettings solver;
-  std::string output_directory = "out";
+  std::string output_directory = "out";  ///< as given: relative to the current directory
   OutputFrame output_frame = OutputFrame::Base;
 };
 
