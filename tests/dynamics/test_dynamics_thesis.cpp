@@ -28,7 +28,7 @@
 // single-precision loop accelerations (about 1e-4 relative), measured value by value as the
 // difference between the two. Measured (WARN lines): worst |difference| / (half a unit) 1.004 on
 // the program's loop state, 1.76 with the library's own loop solution: without those two
-// allowances, 2 and 3 of the 39 values respectively land just outside half a unit.
+// allowances, 2 and 4 of the 39 values respectively land just outside half a unit.
 
 #include "catch.hpp"
 #include "support/dynamics_reference.hpp"
@@ -156,6 +156,8 @@ struct Outcome {
   int compared = 0;
   double worst_print_state = 0;  // largest |difference| / print tolerance, on the program's loop state
   double worst_exact = 0;        // the same with the library's own loop solution
+  int outside_print_state = 0;   // values beyond half a unit, before the allowances
+  int outside_exact = 0;
 };
 
 /// Two comparisons per printed value:
@@ -229,6 +231,8 @@ Outcome compareWithPrint(const Model& m, const std::vector<DrivenMotion>& motion
     CHECK(std::abs(ps - p) <= tol + u);
     CHECK(std::abs(ex - p) <= tol + u + std::abs(ex - ps));
     out.worst_print_state = std::max(out.worst_print_state, std::abs(ps - p) / tol);
+    if (std::abs(ps - p) > tol) ++out.outside_print_state;
+    if (std::abs(ex - p) > tol) ++out.outside_exact;
     out.worst_exact = std::max(out.worst_exact, std::abs(ex - p) / tol);
     ++out.compared;
   };
@@ -260,7 +264,8 @@ TEST_CASE("Thesis example, built in the test: joints 6, 7, 8 forces and torques 
   CHECK(o.compared == 4 * 3 * 2 + 5 * 3);
   WARN("thesis (built here): " << o.compared << " printed values; worst |difference| / (half a unit of the 3rd digit): "
                                << o.worst_print_state << " on the program's loop state, " << o.worst_exact
-                               << " with the library's own");
+                               << " with the library's own; beyond half a unit: " << o.outside_print_state
+                               << " and " << o.outside_exact);
 }
 
 TEST_CASE("Thesis example from data/kulkarni1985/config.json: joints 6, 7, 8 match the 1985 print")
@@ -298,5 +303,6 @@ TEST_CASE("Thesis example from data/kulkarni1985/config.json: joints 6, 7, 8 mat
   CHECK(o.compared == 4 * 3 * 2 + 5 * 3);
   WARN("thesis (config.json): " << o.compared << " printed values; worst |difference| / (half a unit of the 3rd digit): "
                                 << o.worst_print_state << " on the program's loop state, " << o.worst_exact
-                                << " with the library's own");
+                                << " with the library's own; beyond half a unit: " << o.outside_print_state
+                               << " and " << o.outside_exact);
 }
