@@ -5,6 +5,7 @@
 
 #include "support/common.hpp"
 #include "support/compare.hpp"
+#include "support/fd_cases.hpp"
 #include "support/finite_difference.hpp"
 #include "support/mechanisms.hpp"
 
@@ -489,4 +490,38 @@ TEST_CASE("an estimate a half turn off is not reported closed", "[loop_closure][
   CHECK(closed.translation().norm() < 1e-12);
   CHECK(Eigen::AngleAxisd(closed.linear()).angle() < 1e-12);
   CHECK(std::abs(angleDiff(q[cut], mapped(maps[3], coords).q)) < 1e-10);
+}
+
+TEST_CASE("loop velocities and accelerations agree with central differences of the position solution",
+          "[loop_closure][finite-differences]")
+{
+  // Velocity: unknown positions at driven values q_d +- h qd_d, differenced. Acceleration: drive
+  // q_d(t) = q_d + qd_d t + qdd_d t^2 / 2, solve positions and velocities at t = +-h, difference
+  // the velocities. Error model (support/finite_difference.hpp):
+  //   |D(h) - f'| <= M3 h^2 / 6 + delta / h,
+  // with M3 = 100 bounding the third time derivative at these rates of order one (measured:
+  // about 5), delta = 1e-13 the accuracy of each position solution (closed to 1e-14 on the
+  // scaled residual, over sigma_min >= 0.1), h = 1e-4: 1.7e-7 + 1e-9.
+  // And with a step large enough for truncation to dominate roundoff (H = 1e-2: M3 H^2 / 6 of
+  // order 1e-5 against delta / H = 1e-11), the difference must fall by 4 when H is halved: an
+  // error of the method would leave a constant offset instead.
+  const double h = 1e-4, delta = 1e-13, big = 1e-2;
+  const double tol = centralDifferenceBound(h, 100, delta);
+  MaxError worst;
+  int ratios = 0;
+  for (const FdCase& c : fdCases()) {
+    for (const FdSample& s : loopDifferences(c, h)) {
+      INFO(s.what << ": error " << sci(s.at_h) << " at h, " << sci(s.at_half) << " at h / 2");
+      CHECK(std::abs(s.at_h) < tol);
+      worst.add(std::abs(s.at_h), s.what);
+    }
+    for (const FdSample& s : loopDifferences(c, big)) {
+      if (std::abs(s.at_h) < 1e3 * delta / big) continue;  // an exactly quadratic coordinate
+      ++ratios;
+      INFO(s.what << ": error " << sci(s.at_h) << " at H, " << sci(s.at_half) << " at H / 2");
+      CHECK(s.at_h / s.at_half == Approx(4).epsilon(0.02));
+    }
+  }
+  CHECK(ratios > 20);
+  MIXEDLOOP_CHECK_MAX(worst, tol);
 }

@@ -13,6 +13,7 @@
 
 #include <mixedloop/mixedloop.hpp>
 
+#include <string>
 #include <vector>
 
 namespace mixedloop {
@@ -86,6 +87,142 @@ Vector3Tpl<S> angularAccelerationSecondDifference(const Matrix3Tpl<S>& rm, const
 {
   const Matrix3Tpl<S> w = (rp - S(2) * r0 + rm) / (h * h) * r0.transpose();
   return Vector3Tpl<S>(w(2, 1) - w(1, 2), w(0, 2) - w(2, 0), w(1, 0) - w(0, 1)) / S(2);
+}
+
+}  // namespace test
+}  // namespace mixedloop
+
+namespace mixedloop {
+namespace test {
+
+/// One finite-difference comparison at step h and at h / 2 (for the h^2 law).
+struct FdSample {
+  std::string what;
+  double at_h = 0, at_half = 0;
+  bool second = false;  ///< a second difference (its own error model)
+};
+
+/// A mechanism in a state to be differentiated: `start` has the driven positions at t = 0 and
+/// estimates of the unknowns; qd0, qdd0 the driven rates and accelerations.
+struct FdCase {
+  std::string name;
+  Model model;
+  VectorX start, qd0, qdd0;
+};
+
+/// Positions for the finite differences are closed to 1e-14 (not the default 1e-12), so that the
+/// roundoff term of the error model is delta ~ 1e-13 (1e-14 over sigma_min ~ 0.1).
+inline SolverSettings fdSettings()
+{
+  SolverSettings s;
+  s.tolerance = 1e-14;
+  return s;
+}
+
+inline double maxAbs(const Eigen::Ref<const Eigen::VectorXd>& v) { return v.cwiseAbs().maxCoeff(); }
+
+/// Loop velocities (from positions along the linear drive at +-h) and accelerations (from the
+/// velocities along the quadratic drive at +-h), every unknown variable.
+inline std::vector<FdSample> loopDifferences(const FdCase& c, double h)
+{
+  std::vector<FdSample> out;
+  DrivenPath<double> lin{&c.model, c.start, c.qd0, VectorX::Zero(c.model.nv())};
+  DrivenPath<double> quad{&c.model, c.start, c.qd0, c.qdd0};
+  const Snapshot<double> s0 = quad.at(0, c.start, fdSettings());
+  REQUIRE(s0.result.status == SolveStatus::Ok);
+  for (int v : c.model.unknown_variables) {
+    const auto& var = c.model.variables[static_cast<std::size_t>(v)];
+    const std::string name = c.name + ": joint " + c.model.joints[static_cast<std::size_t>(var.joint)].name +
+                             " " + toString(var.kind);
+    out.push_back({name + " velocity"});
+    out.push_back({name + " acceleration"});
+  }
+  for (int pass = 0; pass < 2; ++pass) {
+    const double k = pass == 0 ? h : h / 2;
+    const auto lp = lin.at(k, s0.q, fdSettings()), lm = lin.at(-k, s0.q, fdSettings());
+    const auto qp = quad.at(k, s0.q, fdSettings()), qm = quad.at(-k, s0.q, fdSettings());
+    REQUIRE(lp.result.status == SolveStatus::Ok);
+    REQUIRE(lm.result.status == SolveStatus::Ok);
+    REQUIRE(qp.result.status == SolveStatus::Ok);
+    REQUIRE(qm.result.status == SolveStatus::Ok);
+    std::size_t i = 0;
+    for (int v : c.model.unknown_variables) {
+      const double ev = (lp.q[v] - lm.q[v]) / (2 * k) - s0.qd[v];
+      const double ea = (qp.qd[v] - qm.qd[v]) / (2 * k) - s0.qdd[v];
+      (pass == 0 ? out[i].at_h : out[i].at_half) = ev;
+      (pass == 0 ? out[i + 1].at_h : out[i + 1].at_half) = ea;
+      i += 2;
+    }
+  }
+  return out;
+}
+
+/// Tree kinematics: angular velocity of every link from its orientations, angular acceleration
+/// from the angular velocities (and, as a second difference, from the orientations); velocity of
+/// every link origin (through pointVelocity of the spatial twist) and of every point from their
+/// positions, their accelerations from the velocities (and as second differences of positions).
+/// Second differences use step h2. Errors are the largest absolute component.
+inline std::vector<FdSample> treeDifferences(const FdCase& c, double h, double h2)
+{
+  const Model& m = c.model;
+  DrivenPath<double> lin{&m, c.start, c.qd0, VectorX::Zero(m.nv())};
+  DrivenPath<double> quad{&m, c.start, c.qd0, c.qdd0};
+  const Snapshot<double> s0 = quad.at(0, c.start, fdSettings());
+  REQUIRE(s0.result.status == SolveStatus::Ok);
+  std::vector<FdSample> out;
+  const auto set = [&](std::size_t i, int pass, double e) { (pass == 0 ? out[i].at_h : out[i].at_half) = e; };
+  for (int l = 1; l < m.nlinks(); ++l) {
+    const std::string n = c.name + ": link " + m.links[static_cast<std::size_t>(l)].name;
+    out.push_back({n + " angular velocity"});
+    out.push_back({n + " angular acceleration"});
+    out.push_back({n + " origin velocity"});
+    out.push_back({n + " origin acceleration"});
+    out.push_back({n + " angular acceleration (second difference)", 0, 0, true});
+  }
+  for (const auto& p : m.points) {
+    const std::string n = c.name + ": point " + p.name;
+    out.push_back({n + " velocity"});
+    out.push_back({n + " acceleration"});
+    out.push_back({n + " acceleration (second difference)", 0, 0, true});
+  }
+  for (int pass = 0; pass < 2; ++pass) {
+    const double k = pass == 0 ? h : h / 2, k2 = pass == 0 ? h2 : h2 / 2;
+    const auto lp = lin.at(k, s0.q, fdSettings()), lm = lin.at(-k, s0.q, fdSettings());
+    const auto qp = quad.at(k, s0.q, fdSettings()), qm = quad.at(-k, s0.q, fdSettings());
+    const auto sp = quad.at(k2, s0.q, fdSettings()), sm = quad.at(-k2, s0.q, fdSettings());
+    for (const auto* s : {&lp, &lm, &qp, &qm, &sp, &sm}) REQUIRE(s->result.status == SolveStatus::Ok);
+    std::size_t i = 0;
+    for (int l = 1; l < m.nlinks(); ++l) {
+      const auto L = static_cast<std::size_t>(l);
+      const Vector3 w = angularVelocityDifference<double>(lm.oMi[L].linear(), s0.oMi[L].linear(),
+                                                          lp.oMi[L].linear(), k);
+      set(i++, pass, maxAbs(w - s0.v[L].tail<3>()));
+      const Vector3 al = (qp.v[L].tail<3>() - qm.v[L].tail<3>()) / (2 * k);
+      set(i++, pass, maxAbs(al - s0.a[L].tail<3>()));
+      // Origin of the link frame: velocity from positions, acceleration from its velocities.
+      const Vector3 x0 = s0.oMi[L].translation();
+      const Vector3 v0 = pointVelocity<double>(s0.v[L], x0);
+      const Vector3 vd = (lp.oMi[L].translation() - lm.oMi[L].translation()) / (2 * k);
+      set(i++, pass, maxAbs(vd - v0));
+      const Vector3 vp = pointVelocity<double>(qp.v[L], qp.oMi[L].translation());
+      const Vector3 vm = pointVelocity<double>(qm.v[L], qm.oMi[L].translation());
+      const Vector3 a0 = pointAcceleration<double>(s0.v[L], s0.a[L], x0, v0);
+      set(i++, pass, maxAbs((vp - vm) / (2 * k) - a0));
+      const Vector3 al2 = angularAccelerationSecondDifference<double>(
+          sm.oMi[L].linear(), s0.oMi[L].linear(), sp.oMi[L].linear(), k2);
+      set(i++, pass, maxAbs(al2 - s0.a[L].tail<3>()));
+    }
+    for (std::size_t p = 0; p < m.points.size(); ++p) {
+      const Vector3 vd = (lp.point_position[p] - lm.point_position[p]) / (2 * k);
+      set(i++, pass, maxAbs(vd - s0.point_velocity[p]));
+      const Vector3 ad = (qp.point_velocity[p] - qm.point_velocity[p]) / (2 * k);
+      set(i++, pass, maxAbs(ad - s0.point_acceleration[p]));
+      const Vector3 a2 =
+          (sp.point_position[p] - 2 * s0.point_position[p] + sm.point_position[p]) / (k2 * k2);
+      set(i++, pass, maxAbs(a2 - s0.point_acceleration[p]));
+    }
+  }
+  return out;
 }
 
 }  // namespace test
