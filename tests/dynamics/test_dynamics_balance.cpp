@@ -78,9 +78,7 @@ Energy energyAt(const Example& ex, const VectorX& q0, const VectorX& qd0, const 
     q[v] = q0[v] + qd0[v] * tau + 0.5 * qdd0[v] * tau * tau;
     qd[v] = qd0[v] + qdd0[v] * tau;
   }
-  SolverSettings tight;
-  tight.tolerance = 1e-14;  // the energy difference divides position errors by h
-  REQUIRE(analyzeKinematics(m, data, q, qd, qdd, tight));
+  REQUIRE(analyzeKinematics(m, data, q, qd, qdd));
   return energy(ex.robot, data);
 }
 
@@ -132,7 +130,9 @@ TEST_CASE("Power balance and per-link wrench balance on every step of every exam
       p_in += p_loads;
       p_scale += std::abs(p_loads);
       const double rate = std::max(1.0, qd.cwiseAbs().maxCoeff());
-      const double h = 1e-3 / rate;
+      // Truncation error of the five-point difference ~ (rate h)^4 / 30, rounding ~ eps / (rate h):
+      // both near 1e-12 here (measured: h = 1e-3 / rate leaves 4e-10 on the 7R loop, 3e-4 / rate 1e-11).
+      const double h = 3e-4 / rate;
       const Energy e_m2 = energyAt(ex, q, qd, qdd, -2 * h), e_m1 = energyAt(ex, q, qd, qdd, -h);
       const Energy e_p1 = energyAt(ex, q, qd, qdd, h), e_p2 = energyAt(ex, q, qd, qdd, 2 * h);
       auto d5 = [&](double a2, double a1, double b1, double b2) { return (a2 - 8 * a1 + 8 * b1 - b2) / (12 * h); };
