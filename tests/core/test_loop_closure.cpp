@@ -500,7 +500,7 @@ TEST_CASE("loop velocities and accelerations agree with central differences of t
   // the velocities. Error model (support/finite_difference.hpp):
   //   |D(h) - f'| <= M3 h^2 / 6 + delta / h,
   // with M3 = 100 bounding the third time derivative at these rates of order one (measured:
-  // about 5), delta = 1e-13 the accuracy of each position solution (closed to 1e-14 on the
+  // about 5 for the loop variables), delta = 1e-13 the accuracy of each position solution (closed to 1e-14 on the
   // scaled residual, over sigma_min >= 0.1), h = 1e-4: 1.7e-7 + 1e-9.
   // And with a step large enough for truncation to dominate roundoff (H = 1e-2: M3 H^2 / 6 of
   // order 1e-5 against delta / H = 1e-11), the difference must fall by 4 when H is halved: an
