@@ -1,0 +1,222 @@
+// One step of the kinematic analysis (analysis.hpp, motion.hpp): the per-step loop allocates
+// nothing after a warm-up step, neither through operator new nor through Eigen's allocator; a
+// failed closure leaves the rates alone.
+//
+// This translation unit replaces the global operator new / delete with counting versions, and
+// turns on EIGEN_RUNTIME_NO_MALLOC with an eigen_assert that records instead of aborting (the
+// default eigen_assert is compiled out under NDEBUG, which would make the Eigen check a no-op in
+// a Release build). Both must come before the first Eigen include.
+
+#include <algorithm>
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace alloc_test {
+std::atomic<bool> counting{false};
+std::atomic<long> allocations{0};
+std::atomic<long> eigen_failures{0};
+const char* eigen_last = nullptr;
+inline void eigenAssertFailed(const char* what)
+{
+  ++eigen_failures;
+  eigen_last = what;
+}
+void* allocate(std::size_t n)
+{
+  if (counting) ++allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* allocateAligned(std::size_t n, std::align_val_t al)
+{
+  if (counting) ++allocations;
+  void* p = nullptr;
+  const std::size_t a = std::max(sizeof(void*), static_cast<std::size_t>(al));
+  if (posix_memalign(&p, a, n ? n : 1) == 0) return p;
+  throw std::bad_alloc();
+}
+}  // namespace alloc_test
+
+#define EIGEN_RUNTIME_NO_MALLOC
+#define eigen_assert(x) ((x) ? (void)0 : ::alloc_test::eigenAssertFailed(#x))
+
+void* operator new(std::size_t n) { return alloc_test::allocate(n); }
+void* operator new[](std::size_t n) { return alloc_test::allocate(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept
+{
+  try {
+    return alloc_test::allocate(n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept
+{
+  try {
+    return alloc_test::allocate(n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new(std::size_t n, std::align_val_t a) { return alloc_test::allocateAligned(n, a); }
+void* operator new[](std::size_t n, std::align_val_t a) { return alloc_test::allocateAligned(n, a); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+#include "support/common.hpp"
+#include "support/compare.hpp"
+#include "support/mechanisms.hpp"
+
+#include <vector>
+
+using namespace mixedloop;
+using namespace mixedloop::test;
+
+namespace {
+
+struct AllocationCount {
+  long news = 0;
+  long eigen = 0;
+  const char* eigen_what = nullptr;
+};
+
+/// Runs steps first+1 .. last of `motion` (step `first` is the warm-up, outside the count),
+/// counting allocations; writes every step's status.
+template <typename S>
+AllocationCount countSteps(const ModelTpl<S>& m, DataTpl<S>& data,
+                           const std::vector<DrivenMotionTpl<S>>& motion, VectorXTpl<S>& q,
+                           VectorXTpl<S>& qd, VectorXTpl<S>& qdd, int first, int last,
+                           std::vector<SolveStatus>& status)
+{
+  status.assign(static_cast<std::size_t>(last - first + 1), SolveStatus::Ok);
+  setDrivenState(motion, first, q, qd, qdd);
+  status[0] = analyzeKinematics(m, data, q, qd, qdd).status;  // warm-up
+  alloc_test::allocations = 0;
+  alloc_test::eigen_failures = 0;
+  alloc_test::counting = true;
+  Eigen::internal::set_is_malloc_allowed(false);
+  for (int k = first + 1; k <= last; ++k) {
+    setDrivenState(motion, k, q, qd, qdd);
+    status[static_cast<std::size_t>(k - first)] = analyzeKinematics(m, data, q, qd, qdd).status;
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  alloc_test::counting = false;
+  return {alloc_test::allocations.load(), alloc_test::eigen_failures.load(), alloc_test::eigen_last};
+}
+
+}  // namespace
+
+TEST_CASE("the counters see allocations", "[analysis][allocation]")
+{
+  // The instruments themselves: a std::vector counts as one new; an Eigen dynamic matrix goes
+  // to std::malloc (not to operator new, hence the second instrument) and trips the Eigen check.
+  alloc_test::allocations = 0;
+  alloc_test::eigen_failures = 0;
+  alloc_test::counting = true;
+  {
+    std::vector<int> v(10);
+    (void)v;
+  }
+  Eigen::internal::set_is_malloc_allowed(false);
+  {
+    Eigen::MatrixXd big(20, 20);
+    (void)big;
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  alloc_test::counting = false;
+  CHECK(alloc_test::allocations == 1);
+  CHECK(alloc_test::eigen_failures >= 1);
+}
+
+TEST_CASE("no allocation in the per-step loop after a warm-up step", "[analysis][allocation]")
+{
+  std::vector<SolveStatus> status;
+  SECTION("thesis robot")
+  {
+    ThesisRobot<double> r = thesisRobot<double>(true);
+    for (auto& mo : r.motion) mo.acceleration = 0.3;  // exercise the acceleration terms too
+    Data data(r.model);
+    VectorX q = r.q0, qd = VectorX::Zero(r.model.nv()), qdd = qd;
+    const AllocationCount n = countSteps(r.model, data, r.motion, q, qd, qdd, 1, 60, status);
+    INFO("Eigen: " << (n.eigen_what ? n.eigen_what : "-"));
+    CHECK(n.news == 0);
+    CHECK(n.eigen == 0);
+  }
+  SECTION("Watt II six-bar (two loops in one group)")
+  {
+    const WattSixBar w;
+    const Model m = w.model<double>();
+    Data data(m);
+    std::vector<Motion1> ref;
+    for (int k = 0; k < 5; ++k) ref.push_back({w.t_ref[k], 0, 0});
+    VectorX q = estimateFrom<double>(m, w.variables(), ref, 0.02), qd = VectorX::Zero(m.nv()), qdd = qd;
+    const std::vector<DrivenMotion> motion{{var(m, "O2"), w.t2_ref, 0.01, 1.3, 0.7}};
+    const AllocationCount n = countSteps(m, data, motion, q, qd, qdd, 1, 60, status);
+    INFO("Eigen: " << (n.eigen_what ? n.eigen_what : "-"));
+    CHECK(n.news == 0);
+    CHECK(n.eigen == 0);
+  }
+  SECTION("spatial RCCC loop, float model cast from double")
+  {
+    const SpatialLoop spec = rcccSpec();
+    const ModelTpl<float> m = spatialLoop<double>(spec).cast<float>();
+    DataTpl<float> data(m);
+    VectorXTpl<float> q = spatialReference(m, spec), qd = VectorXTpl<float>::Zero(m.nv()), qdd = qd;
+    const std::vector<DrivenMotionTpl<float>> motion{
+        {var(m, "R1"), float(spec.joints[0].theta0), 0.002f, 0.7f, -0.4f}};
+    const AllocationCount n = countSteps(m, data, motion, q, qd, qdd, 1, 40, status);
+    INFO("Eigen: " << (n.eigen_what ? n.eigen_what : "-"));
+    CHECK(n.news == 0);
+    CHECK(n.eigen == 0);
+  }
+  for (std::size_t k = 0; k < status.size(); ++k) {
+    INFO("step " << k + 1);
+    CHECK(status[k] == SolveStatus::Ok);
+  }
+}
+
+TEST_CASE("a failed closure skips the velocity and acceleration stages", "[analysis]")
+{
+  // The four-bar whose cut joint is tilted out of the plane cannot close.
+  const FourBarDims dims;
+  ModelBuilder b;
+  for (const char* l : {"crank", "coupler", "rocker"}) b.addLink(l);
+  addDh(b, "O2", JointType::Revolute, "ground", "crank", dims.a);
+  addDh(b, "A", JointType::Revolute, "crank", "coupler", dims.b);
+  addDh(b, "B", JointType::Revolute, "coupler", "rocker", dims.c);
+  addDh(b, "O4", JointType::Revolute, "rocker", "ground", -dims.d, 0.1);
+  b.setDriven("O2");
+  const Model m = b.build();
+  Data data(m);
+  const Motion1 crank{1.0, 0, 0};
+  const FourBarSolution cf = fourBarClosedForm(dims, crank, +1);
+  VectorX q = estimateFrom<double>(m, fourBarVariables(Placement::Dh), {crank, cf.t3, cf.t4}, 0.05);
+  VectorX qd = VectorX::Constant(m.nv(), 7.0), qdd = VectorX::Constant(m.nv(), -3.0);
+  const LoopClosureResult res = analyzeKinematics(m, data, q, qd, qdd);
+  CHECK(res.status == SolveStatus::NoConvergence);
+  CHECK((qd.array() == 7.0).all());
+  CHECK((qdd.array() == -3.0).all());
+}
+
+TEST_CASE("setDrivenState: position + (k - 1) increment, constant rate and acceleration", "[motion]")
+{
+  const ThesisRobot<double> r = thesisRobot<double>();
+  VectorX q = VectorX::Constant(r.model.nv(), 9.0), qd = q, qdd = q;
+  setDrivenState(r.motion, 4, q, qd, qdd);
+  for (const auto& mo : r.motion) {
+    CHECK(q[mo.variable] == Approx(mo.position + 3 * mo.increment).epsilon(1e-15));
+    CHECK(qd[mo.variable] == mo.velocity);
+    CHECK(qdd[mo.variable] == mo.acceleration);
+  }
+  for (int v : r.model.unknown_variables) CHECK(q[v] == 9.0);  // the unknowns are left alone
+  const auto f = r.motion[0].cast<float>();
+  CHECK(f.variable == r.motion[0].variable);
+  CHECK(f.increment == float(r.motion[0].increment));
+}
