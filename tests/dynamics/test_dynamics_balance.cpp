@@ -38,6 +38,15 @@ std::vector<Example> examples()
     out.push_back(std::move(e));
   }
   {
+    // Out-of-plane loads on a planar loop: statically indeterminate components (DESIGN.md 3).
+    Example e{"four-bar with out-of-plane loads", fourBarRobot(fb, false), {}};
+    e.robot.builder.addLoad("coupler", Vector3(-1.0, 0.4, 0.3), Vector3(2.0, -1.0, 12.0), Vector3(3.0, -4.0, 1.0));
+    e.robot.builder.addLoad("rocker", Vector3(-0.5, 0.1, -0.2), Vector3(0.0, 0.0, -7.0), Vector3(-1.5, 0.5, 0.0), true);
+    e.robot.build();
+    e.run = fourBarRun(e.robot, fb, false, 18);
+    out.push_back(std::move(e));
+  }
+  {
     const SliderCrank sc;
     Example e{"slider-crank", sliderCrankRobot(sc), {}};
     e.robot.build();
@@ -168,6 +177,31 @@ TEST_CASE("staticIndeterminacy: fz, mx, my for planar loops in z = const, nothin
         CHECK(got == std::set<std::string>{"fz", "mx", "my"});
         CHECK(ic.dimension == 3);
       }
+    }
+  }
+}
+
+TEST_CASE("Out-of-plane loads on a planar loop: the cut joint carries none of the indeterminate components, the tree joints carry them")
+{
+  // DESIGN.md section 3: the minimum-norm solution sets the cut joint's fz, mx, my (its frame) to
+  // zero, so that the loop's tree joints carry them; the balance of every link still holds (the
+  // test above). The four-bar is cut at C, whose frame has z along the base's z.
+  for (const Example& ex : examples()) {
+    if (ex.name != "four-bar with out-of-plane loads") continue;
+    const Model& m = ex.robot.model;
+    Data data(m);
+    VectorX q = ex.run.q_start, qd = VectorX::Zero(m.nv()), qdd = qd;
+    const auto C = static_cast<std::size_t>(m.findJoint("C"));
+    const auto A = static_cast<std::size_t>(m.findJoint("A"));
+    for (int step = 1; step <= ex.run.steps; ++step) {
+      INFO("step " << step);
+      REQUIRE(runKinematics(ex.robot, ex.run, step, data, q, qd, qdd));
+      computeDynamics(m, data, qd);
+      double big = 0;
+      for (const Vector6& w : data.reaction) big = std::max(big, w.norm());
+      for (int k : {2, 3, 4}) CHECK(std::abs(data.reaction[C][k]) < 1e-12 * big);
+      // The ground joints take the out-of-plane load: the crank's pivot carries a force along z.
+      CHECK(std::abs(data.reaction[A][2]) > 1e-3 * big);
     }
   }
 }
