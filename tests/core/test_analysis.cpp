@@ -133,6 +133,20 @@ TEST_CASE("the counters see allocations", "[analysis][allocation]")
   alloc_test::counting = false;
   CHECK(alloc_test::allocations == 1);
   CHECK(alloc_test::eigen_failures >= 1);
+  // And constructing a Data (what the per-step loop must not do) is seen by both.
+  const ThesisRobot<double> r = thesisRobot<double>();
+  alloc_test::allocations = 0;
+  alloc_test::eigen_failures = 0;
+  alloc_test::counting = true;
+  Eigen::internal::set_is_malloc_allowed(false);
+  {
+    Data d(r.model);
+    (void)d;
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  alloc_test::counting = false;
+  CHECK(alloc_test::allocations > 0);
+  CHECK(alloc_test::eigen_failures > 0);
 }
 
 TEST_CASE("no allocation in the per-step loop after a warm-up step", "[analysis][allocation]")
