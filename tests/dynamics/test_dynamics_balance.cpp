@@ -1,7 +1,8 @@
 // Self-consistency of the inverse dynamics on every step of every example (four-bar cut two ways,
-// slider-crank, the thesis robot with inertial data on all links, a spatial 7R loop with axes in
-// general directions): power balance and the wrench balance of every link hold to 1e-9 relative,
-// both as the library reports them and recomputed here independently:
+// and with out-of-plane loads, slider-crank, the thesis robot with inertial data on all links, a
+// spatial 7R loop with axes in general directions, a spatial RCCC loop with cylindrical joints):
+// power balance and the wrench balance of every link hold to 1e-9 relative, both as the library
+// reports them and recomputed here independently:
 // - wrench balance: for every link, Newton-Euler about its centre of mass with the reported
 //   reactions (moved from the joint origins), weight and loads (dynamics_reference.hpp);
 // - power: sum(effort * qd) + the power of the loads against the rate of change of kinetic plus
@@ -25,6 +26,7 @@ struct Example {
   std::string name;
   Robot robot;
   Run run;
+  bool determinate = false;  // a spatial loop whose passive joints fix the whole cut wrench
 };
 
 std::vector<Example> examples()
@@ -71,6 +73,14 @@ std::vector<Example> examples()
     Example e{"spatial 7R loop", spatial7R(), {}};
     e.robot.build();
     e.run = spatial7RRun(e.robot);
+    e.determinate = true;
+    out.push_back(std::move(e));
+  }
+  {
+    Example e{"spatial RCCC loop (cylindrical joints)", spatialRccc(), {}};
+    e.robot.build();
+    e.run = spatialRcccRun(e.robot);
+    e.determinate = true;
     out.push_back(std::move(e));
   }
   return out;
@@ -170,7 +180,7 @@ TEST_CASE("staticIndeterminacy: fz, mx, my for planar loops in z = const, nothin
     REQUIRE(ind.size() == m.loops.size());
     for (const auto& ic : ind) {
       const std::set<std::string> got(ic.components.begin(), ic.components.end());
-      if (ex.name == "spatial 7R loop") {
+      if (ex.determinate) {
         CHECK(got.empty());
         CHECK(ic.dimension == 0);
       } else {

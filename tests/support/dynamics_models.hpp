@@ -406,6 +406,38 @@ inline Run spatial7RRun(const Robot& r)
   return run;
 }
 
+/// A spatial RCCC loop: a driven revolute joint and three passive cylindrical joints (angle and
+/// slide each) on axes in general directions, built like spatial7R (closed at q = 0): ground - R1 -
+/// L1 - C2 - L2 - C3 - L3, and C4 from L3 to the ground closes the loop. Statically determinate.
+inline Robot spatialRccc()
+{
+  Robot r;
+  r.link("L1", inertia(1.2, Vector3(0.2, 0.1, 0.3), 0.02, 0.03, 0.015, 0.002, -0.003, 0.001));
+  r.link("L2", inertia(0.7, Vector3(0.5, 0.4, 0.1), 0.01, 0.008, 0.012, -0.001, 0.002, 0.0015));
+  r.link("L3", inertia(0.9, Vector3(0.3, 0.6, -0.2), 0.015, 0.011, 0.009, 0.001, 0.001, -0.002));
+  r.originAxis("R1", JointType::Revolute, "ground", "L1", Vector3(0, 0, 0), Vector3(0.2, 0.1, -0.1),
+               Vector3(0.1, -0.2, 1.0), Vector3(0, 0, 0), Vector3(0.2, 0.1, -0.1));
+  r.originAxis("C2", JointType::Cylindrical, "L1", "L2", Vector3(0.4, 0.1, 0.5), Vector3(-0.3, 0.2, 0.4),
+               Vector3(1.0, 0.2, 0.3), Vector3(0.4, 0.1, 0.5), Vector3(-0.3, 0.2, 0.4));
+  r.originAxis("C3", JointType::Cylindrical, "L2", "L3", Vector3(0.6, 0.7, 0.2), Vector3(0.1, -0.5, 0.3),
+               Vector3(-0.3, 1.0, 0.5), Vector3(0.6, 0.7, 0.2), Vector3(0.1, -0.5, 0.3));
+  r.originAxis("C4", JointType::Cylindrical, "L3", "ground", Vector3(0.1, 0.8, -0.3), Vector3(0.5, 0.3, -0.2),
+               Vector3(0.4, -0.3, 1.0), Vector3(0.1, 0.8, -0.3), Vector3(0.5, 0.3, -0.2));
+  r.builder.setDriven("R1");
+  r.builder.setGravity(Vector3(0.0, 0.0, -9.81));
+  r.builder.addLoad("L2", Vector3(0.3, 0.2, 0.1), Vector3(2.0, 1.0, -3.0), Vector3(0.1, -0.2, 0.3));
+  return r;
+}
+
+inline Run spatialRcccRun(const Robot& r)
+{
+  Run run;
+  run.steps = 8;
+  run.driven.push_back({r.var("R1"), 0.0, 0.04, 1.3, 1.1});
+  run.q_start = VectorX::Zero(r.model.nv());
+  return run;
+}
+
 /// Runs one step's kinematics (driven state of `step`, warm start from q); false on failure.
 inline bool runKinematics(const Robot& r, const Run& run, int step, Data& data, VectorX& q, VectorX& qd,
                           VectorX& qdd, const SolverSettings& settings = {})
