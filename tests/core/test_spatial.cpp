@@ -1,6 +1,9 @@
 #include "catch.hpp"
+#include "support/common.hpp"  // TEMPLATE_TEST_CASE under Catch2 3
 
 #include <mixedloop/spatial.hpp>
+
+#include <limits>
 
 using namespace mixedloop;
 
@@ -46,5 +49,28 @@ TEST_CASE("rotationZTo turns z onto any axis")
     CHECK((r * Vector3::UnitZ() - a.normalized()).norm() < 1e-14);
     CHECK((r.transpose() * r - Matrix3::Identity()).norm() < 1e-14);
     CHECK(r.determinant() == Approx(1.0));
+  }
+}
+
+TEMPLATE_TEST_CASE("logSO3 in double and float: the rotation vector, half turns included",
+                   "[spatial]", double, float)
+{
+  using T = TestType;
+  // Accuracy of the rotation vector: a few eps of T; near a half turn the axis comes from the
+  // symmetric part, where the angle's error is of order sqrt(eps) for a perturbation of the
+  // matrix but the matrices here are exact rotations, so 100 eps covers it.
+  const double tol = 100 * double(std::numeric_limits<T>::epsilon());
+  for (double angle : {0.0, 1e-3, 0.3, 2.0, 3.0, M_PI - 1e-3, M_PI}) {
+    for (const Vector3& axis : {Vector3(0.3, -0.5, 0.8), Vector3(0, 0, 1), Vector3(-1, 0, 0)}) {
+      const Vector3 u = axis.normalized();
+      const Matrix3Tpl<T> r = Eigen::AngleAxisd(angle, u).toRotationMatrix().cast<T>();
+      const Vector3Tpl<T> w = spatial::logSO3<T>(r);
+      INFO("angle " << angle << ", axis " << u.transpose() << ", got " << w.transpose());
+      CHECK(std::abs(double(w.norm()) - angle) < tol);
+      // The vector itself (at a half turn, +-axis are both right).
+      const double err = std::min((w.template cast<double>() - angle * u).norm(),
+                                  angle > 3.14 ? (w.template cast<double>() + angle * u).norm() : 1e9);
+      CHECK(err < tol);
+    }
   }
 }
