@@ -1,6 +1,7 @@
 // The step loop (`mlrobot run`) and the topology report (`mlrobot check`).
 
 #include <mixedloop/analysis.hpp>
+#include <mixedloop/dynamics.hpp>
 #include <mixedloop/errors.hpp>
 #include <mixedloop/io.hpp>
 #include <mixedloop/tables.hpp>
@@ -78,16 +79,36 @@ void checkSizes(const RunConfig& config)
                                   " is not a driven variable of the model");
 }
 
-/// The mobility check at the step-1 state (estimates and step-1 driven values).
+/// The mobility check on step 1: the loops are first closed from the estimates (with the step-1
+/// driven values), then the ranks are taken where the closure ended. At the estimates themselves an
+/// over-constrained loop (a Bennett linkage, say) has more rank than at closure and would be
+/// misreported; where the closure failed, the ranks at its last iterate still tell an under- or
+/// over-determined loop from one that merely did not close. `closure` receives the step-1 result.
 MobilityReport mobilityAtStart(const RunConfig& config, Data& data, VectorX& q, VectorX& qd,
-                               VectorX& qdd)
+                               VectorX& qdd, LoopClosureResult* closure = nullptr)
 {
   checkSizes(config);
   q = config.q_start;
   qd.setZero();
   qdd.setZero();
   setDrivenState(config.motion, 1, q, qd, qdd);
+  const LoopClosureResult res = solveLoopClosure(config.model, data, q, config.solver);
+  if (closure) *closure = res;
   return checkMobility(config.model, data, q);
+}
+
+std::string closureText(const Model& m, const LoopClosureResult& r)
+{
+  std::ostringstream s;
+  s.precision(3);
+  if (r) {
+    s << "closed in " << r.iterations << " iterations";
+  } else {
+    s << "loop " << quoted(m.loops[static_cast<std::size_t>(r.loop)].name) << ": "
+      << toString(r.status) << " after " << r.iterations << " iterations, residual " << r.residual
+      << ", sigma_min/sigma_max " << r.sigma_min;
+  }
+  return s.str();
 }
 
 }  // namespace
@@ -143,7 +164,8 @@ RunOutcome runAnalysis(const RunConfig& config, const std::string& output_direct
       outcome.message = s.str();
       break;
     }
-    tables.writeStep(step, data, q, qd, qdd);
+    const DynamicsReport dynamics = computeDynamics(model, data, qd);
+    tables.writeStep(step, data, q, qd, qdd, dynamics);
     outcome.steps_completed = step;
   }
   tables.close();
@@ -191,14 +213,34 @@ std::string describeTopology(const RunConfig& config)
   // Degrees of freedom: the variables less the independent loop constraints at the start.
   Data data(m);
   VectorX q(m.nv()), qd(m.nv()), qdd(m.nv());
-  const MobilityReport r = mobilityAtStart(config, data, q, qd, qdd);
+  LoopClosureResult closure;
+  const MobilityReport r = mobilityAtStart(config, data, q, qd, qdd, &closure);
   if (r)
     s << "degrees of freedom: " << m.driven_variables.size()
       << " (the driven variables; the loops determine the " << m.unknown_variables.size()
       << " unknowns)\n";
   else
     s << "degrees of freedom: not determined (see mobility)\n";
+  s << "step 1 closure: " << closureText(m, closure) << "\n";
   s << "mobility at step 1: " << mobilityText(m, r) << "\n";
+  if (r && closure) {
+    // Which cut-joint wrench components the statics cannot determine (a planar loop: the force
+    // along its normal and the moments about in-plane axes).
+    for (const auto& ic : staticIndeterminacy(m, data)) {
+      const auto& loop = m.loops[static_cast<std::size_t>(ic.loop)];
+      s << "statics of loop " << quoted(loop.name) << ": ";
+      if (ic.dimension == 0) {
+        s << "determinate\n";
+        continue;
+      }
+      std::vector<std::string> comps;
+      for (const auto& c : ic.components) comps.push_back(c);
+      s << ic.dimension << " indeterminate component" << (ic.dimension > 1 ? "s" : "")
+        << " of the wrench at cut joint " << quoted(m.joints[static_cast<std::size_t>(loop.cut_joint)].name);
+      if (!comps.empty()) s << " (" << list(comps) << " in its joint frame)";
+      s << ": set to zero (minimum norm), carried by the loop's tree joints\n";
+    }
+  }
   s << "steps: " << config.steps << "\n";
   return s.str();
 }

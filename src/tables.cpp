@@ -76,20 +76,24 @@ const char* StepTables::fileName(Table t)
     case Table::Joints: return "joints.csv";
     case Table::Points: return "points.csv";
     case Table::Links: return "links.csv";
+    case Table::Reactions: return "reactions.csv";
     case Table::Solver: return "solver.csv";
     case Table::Count: break;
   }
   return "?";
 }
 
-const char* StepTables::header(Table t)
+const char* StepTables::header(Table t, bool cylindrical)
 {
   switch (t) {
     case Table::Joints: return "step,joint,var,q,qd,qdd\n";
     case Table::Points: return "step,point,link,x,y,z,vx,vy,vz,ax,ay,az\n";
     case Table::Links: return "step,link,wx,wy,wz,alpha_x,alpha_y,alpha_z\n";
-    // The dynamics will add columns here (and a reactions.csv table).
-    case Table::Solver: return "step,loop,iterations,residual,sigma_min\n";
+    case Table::Reactions:
+      return cylindrical ? "step,joint,fx,fy,fz,mx,my,mz,effort,effort_s\n"
+                         : "step,joint,fx,fy,fz,mx,my,mz,effort\n";
+    case Table::Solver:
+      return "step,loop,iterations,residual,sigma_min,wrench_imbalance,power_residual\n";
     case Table::Count: break;
   }
   return "";
@@ -108,6 +112,7 @@ StepTables::StepTables(const Model& model, const Units& units, OutputFrame frame
   for (const auto& j : model.joints) joint_names_.push_back(csvField(j.name));
   for (const auto& p : model.points) point_names_.push_back(csvField(p.name));
   for (const auto& l : model.loops) loop_names_.push_back(csvField(l.name));
+  for (const auto& j : model.joints) cylindrical_ = cylindrical_ || j.type == JointType::Cylindrical;
   // Room for one step: a row is its names plus at most 32 characters per number.
   auto names = [](const std::vector<std::string>& v) {
     std::size_t n = 0;
@@ -118,7 +123,8 @@ StepTables::StepTables(const Model& model, const Units& units, OutputFrame frame
   buffer(Table::Joints).reserve(static_cast<std::size_t>(model.nv()) * (row + 8) + names(joint_names_) * 2);
   buffer(Table::Points).reserve(model.points.size() * (16 + 32 * 9) + names(point_names_) + names(link_names_) * model.points.size());
   buffer(Table::Links).reserve(model.links.size() * (16 + 32 * 6) + names(link_names_));
-  buffer(Table::Solver).reserve(model.loops.size() * (16 + 32 * 3) + names(loop_names_));
+  buffer(Table::Reactions).reserve(model.joints.size() * (16 + 32 * 8) + names(joint_names_));
+  buffer(Table::Solver).reserve((model.loops.size() + 1) * (16 + 32 * 5) + names(loop_names_));
   for (auto& b : buffers_) b.reserve(256);
 }
 
@@ -136,20 +142,21 @@ void StepTables::open(const std::string& directory)
     paths_[t] = (fs::path(directory) / fileName(static_cast<Table>(t))).string();
     files_[t].reset(std::fopen(paths_[t].c_str(), "wb"));
     if (!files_[t]) throw InputError(paths_[t] + ": cannot write: " + std::strerror(errno));
-    const char* h = header(static_cast<Table>(t));
+    const char* h = header(static_cast<Table>(t), cylindrical_);
     if (std::fputs(h, files_[t].get()) < 0 || std::fflush(files_[t].get()) != 0)
       throw InputError(paths_[t] + ": cannot write");
   }
 }
 
 void StepTables::writeStep(int step, const Data& data, const VectorX& q, const VectorX& qd,
-                           const VectorX& qdd)
+                           const VectorX& qdd, const DynamicsReport& dynamics)
 {
   for (auto& b : buffers_) b.clear();
   formatJoints(step, q, qd, qdd);
   formatPoints(step, data);
   formatLinks(step, data);
-  formatSolver(step, data);
+  formatReactions(step, data);
+  formatSolver(step, data, dynamics);
   // The step is complete: now it goes to every table.
   for (std::size_t t = 0; t < files_.size(); ++t) {
     std::FILE* f = files_[t].get();
@@ -248,9 +255,46 @@ void StepTables::formatLinks(int step, const Data& data)
   }
 }
 
-void StepTables::formatSolver(int step, const Data& data)
+void StepTables::formatReactions(int step, const Data& data)
+{
+  Buffer& b = buffer(Table::Reactions);
+  for (int j = 0; j < model_.njoints(); ++j) {
+    const auto ji = static_cast<std::size_t>(j);
+    const auto& joint = model_.joints[ji];
+    b.putInt(step);
+    b.put(',');
+    b.put(joint_names_[ji]);
+    const Vector6& r = data.reaction[ji];
+    if (frame_ == OutputFrame::Link) {
+      const Matrix3 cRo = data.oMi[static_cast<std::size_t>(joint.child)].linear().transpose();
+      putVector(b, cRo * r.head<3>());
+      putVector(b, cRo * r.tail<3>());
+    } else {
+      putVector(b, r.head<3>());
+      putVector(b, r.tail<3>());
+    }
+    // effort: the torque of a revolute or cylindrical joint, the force of a prismatic one.
+    const int primary = joint.var_theta >= 0 ? joint.var_theta : joint.var_s;
+    b.put(',');
+    if (primary >= 0) b.putNumber(data.effort[primary]);
+    if (cylindrical_) {
+      b.put(',');
+      if (joint.type == JointType::Cylindrical) b.putNumber(data.effort[joint.var_s]);
+    }
+    b.put('\n');
+  }
+}
+
+void StepTables::formatSolver(int step, const Data& data, const DynamicsReport& dynamics)
 {
   Buffer& b = buffer(Table::Solver);
+  auto checks = [&] {
+    b.put(',');
+    b.putNumber(dynamics.wrench_imbalance);
+    b.put(',');
+    b.putNumber(dynamics.power_residual);
+    b.put('\n');
+  };
   for (std::size_t l = 0; l < model_.loops.size(); ++l) {
     const auto& r = data.loops[l];
     b.putInt(step);
@@ -262,8 +306,13 @@ void StepTables::formatSolver(int step, const Data& data)
     b.putNumber(r.residual);
     b.put(',');
     b.putNumber(r.sigma_min);
-    // The dynamics will add its columns here.
-    b.put('\n');
+    checks();
+  }
+  if (model_.loops.empty()) {
+    // No loop: the step's dynamics checks still get a row.
+    b.putInt(step);
+    b.put(",,,,");
+    checks();
   }
 }
 

@@ -5,10 +5,12 @@
 #include <mixedloop/data.hpp>
 #include <mixedloop/dynamics.hpp>
 #include <mixedloop/errors.hpp>
+#include <mixedloop/io.hpp>
 #include <mixedloop/kinematics.hpp>
 #include <mixedloop/loop_closure.hpp>
 #include <mixedloop/model.hpp>
 #include <mixedloop/model_builder.hpp>
 #include <mixedloop/motion.hpp>
 #include <mixedloop/spatial.hpp>
+#include <mixedloop/tables.hpp>
 #include <mixedloop/version.hpp>

@@ -274,6 +274,15 @@ template <typename S> class ModelBuilderTpl {
   static void buildLoops(ModelTpl<S>& m)
   {
     m.loops.clear();
+    // Joint origins (the joint frame fixed in the parent) at q = 0, for the loops' length scales.
+    std::vector<TransformTpl<S>> oMi(m.links.size(), TransformTpl<S>::Identity());
+    for (int ji : m.tree_order) {
+      const auto& jt = m.joints[static_cast<std::size_t>(ji)];
+      oMi[static_cast<std::size_t>(jt.child)] = oMi[static_cast<std::size_t>(jt.parent)] * jt.pre * jt.post;
+    }
+    std::vector<Vector3Tpl<S>> origins(m.joints.size());
+    for (std::size_t ji = 0; ji < m.joints.size(); ++ji)
+      origins[ji] = oMi[static_cast<std::size_t>(m.joints[ji].parent)] * m.joints[ji].pre.translation();
     for (int c = 0; c < m.njoints(); ++c) {
       auto& cj = m.joints[static_cast<std::size_t>(c)];
       if (!cj.cut) continue;
@@ -298,17 +307,25 @@ template <typename S> class ModelBuilderTpl {
       loop.joints.push_back(c);
       loop.signs.push_back(+1);
       S sum = S(0);
+      Vector3Tpl<S> centroid = Vector3Tpl<S>::Zero();
       for (std::size_t i = 0; i < loop.joints.size(); ++i) {
         const auto& jt = m.joints[static_cast<std::size_t>(loop.joints[i])];
         sum += jt.pre.translation().norm() + jt.post.translation().norm();
+        centroid += origins[static_cast<std::size_t>(loop.joints[i])];
         for (int v : {jt.var_theta, jt.var_s})
           if (v >= 0) {
             loop.variables.push_back(v);
             loop.variable_signs.push_back(loop.signs[i]);
           }
       }
+      // The loop's size: the largest distance of its joint origins from their centroid at q = 0.
+      // It depends on the mechanism, not on where the link frames are put (DH or URDF style).
+      centroid /= S(loop.joints.size());
+      S size = S(0);
+      for (int ji : loop.joints)
+        size = std::max(size, (origins[static_cast<std::size_t>(ji)] - centroid).norm());
       const S mean = sum / S(loop.joints.size());
-      loop.length_scale = mean > S(0) ? mean : S(1);
+      loop.length_scale = size > S(1e-9) * mean && size > S(0) ? size : (mean > S(0) ? mean : S(1));
       cj.loop = static_cast<int>(m.loops.size());
       m.loops.push_back(loop);
     }

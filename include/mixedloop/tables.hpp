@@ -5,6 +5,7 @@
 // steps before it and nothing half.
 
 #include <mixedloop/data.hpp>
+#include <mixedloop/dynamics.hpp>
 #include <mixedloop/io.hpp>
 
 #include <cstdio>
@@ -35,13 +36,19 @@ std::string csvField(const std::string& s);
 ///   are resolved along the axes of that frame.
 /// - links.csv `step,link,wx,wy,wz,alpha_x,alpha_y,alpha_z`: every link but ground; base frame, or
 ///   resolved along the link's own axes with OutputFrame::Link.
-/// - solver.csv `step,loop,iterations,residual,sigma_min`: one row per loop (named by its cut
-///   joint); sigma_min is sigma_min / sigma_max of the loop group's scaled J_u.
+/// - reactions.csv `step,joint,fx,fy,fz,mx,my,mz,effort`: every joint; the wrench its parent link
+///   exerts on its child link, moment about the joint origin, base frame (OutputFrame::Link: the
+///   child link's frame); effort the component along the joint axis, empty for fixed joints; a
+///   model with a cylindrical joint adds `effort_s` (its force; `effort` is its torque).
+/// - solver.csv `step,loop,iterations,residual,sigma_min,wrench_imbalance,power_residual`: one row
+///   per loop (named by its cut joint); sigma_min is sigma_min / sigma_max of the loop group's
+///   scaled J_u; the last two are the step's dynamics self-checks (relative). A model without loops
+///   gets one row per step with the loop, iterations, residual and sigma_min fields empty.
 class StepTables {
  public:
-  /// The tables there are. To add one (reactions.csv, from the dynamics), add its id before
-  /// Count, its file name and header in tables.cpp, and a format function called from writeStep.
-  enum class Table { Joints, Points, Links, Solver, Count };
+  /// The tables there are. To add one, add its id before Count, its file name and header in
+  /// tables.cpp, and a format function called from writeStep.
+  enum class Table { Joints, Points, Links, Reactions, Solver, Count };
 
   StepTables(const Model& model, const Units& units, OutputFrame frame);
   ~StepTables();
@@ -52,10 +59,11 @@ class StepTables {
   /// its header row. Throws InputError naming the directory or file that cannot be written.
   void open(const std::string& directory);
 
-  /// Formats the rows of step `step` from the state after analyzeKinematics and appends them to
-  /// every table. Throws InputError if a file cannot be written.
+  /// Formats the rows of step `step` from the state after analyzeKinematics and computeDynamics
+  /// (whose report is `dynamics`) and appends them to every table. Throws InputError if a file
+  /// cannot be written.
   void writeStep(int step, const Data& data, const VectorX& q, const VectorX& qd,
-                 const VectorX& qdd);
+                 const VectorX& qdd, const DynamicsReport& dynamics = {});
 
   /// Flushes and closes the files (also done by the destructor).
   void close();
@@ -64,7 +72,8 @@ class StepTables {
   std::size_t capacity() const;
 
   static const char* fileName(Table t);
-  static const char* header(Table t);
+  /// The header row of a table (reactions.csv has `effort_s` when `cylindrical`).
+  static const char* header(Table t, bool cylindrical = false);
 
  private:
   /// A growable character buffer that doubles when full.
@@ -96,13 +105,15 @@ class StepTables {
   void formatJoints(int step, const VectorX& q, const VectorX& qd, const VectorX& qdd);
   void formatPoints(int step, const Data& data);
   void formatLinks(int step, const Data& data);
-  void formatSolver(int step, const Data& data);
+  void formatReactions(int step, const Data& data);
+  void formatSolver(int step, const Data& data, const DynamicsReport& dynamics);
   Buffer& buffer(Table t) { return buffers_[static_cast<std::size_t>(t)]; }
 
   const Model& model_;
   Units units_;
   OutputFrame frame_;
   double angle_factor_;  ///< from radians to units.angle
+  bool cylindrical_ = false;  ///< the model has a cylindrical joint: reactions.csv has effort_s
   std::vector<std::string> link_names_, joint_names_, point_names_, loop_names_;  // CSV-quoted
   std::vector<Buffer> buffers_;
   std::vector<std::unique_ptr<std::FILE, FileCloser>> files_;

@@ -137,6 +137,10 @@ void compareTable(const std::string& file, const Outcome& a, const Outcome& b, b
       } else if (solver && c == "residual") {
         CHECK(x <= a.config.solver.tolerance);
         CHECK(y <= b.config.solver.tolerance);
+      } else if (solver && (c == "wrench_imbalance" || c == "power_residual")) {
+        // The dynamics self-checks are rounding noise in both runs: small, not equal.
+        CHECK(x <= 1e-9);
+        CHECK(y <= 1e-9);
       } else if (solver && c == "sigma_min" && !compare_sigma) {
         CHECK(x > 0);
         CHECK(y > 0);
@@ -158,13 +162,16 @@ bool sameLengthScales(const Model& a, const Model& b)
   return true;
 }
 
-void compareRuns(const Outcome& a, const Outcome& b, const std::set<std::string>& tables)
+void compareRuns(const Outcome& a, const Outcome& b, const std::set<std::string>& tables,
+                 bool compare_sigma)
 {
-  const bool sigma = sameLengthScales(a.config.model, b.config.model);
-  for (const auto& t : tables) compareTable(t, a, b, sigma);
+  for (const auto& t : tables) compareTable(t, a, b, compare_sigma);
 }
 
-void checkTwins(const std::string& name, bool expect_same_scales)
+/// `same_loop_frames`: the link that closes each loop has its frame at the same place in both files.
+/// sigma_min is then comparable too: the loop Jacobian's translation rows are velocities of that
+/// frame's origin.
+void checkTwins(const std::string& name, bool expect_same_scales, bool same_loop_frames)
 {
   const std::string out = std::string(MIXEDLOOP_BINARY_DIR) + "/urdf_twins/" + name;
   const Outcome u = run(kData + "/urdf/" + name + ".json", out + "/urdf");
@@ -183,24 +190,26 @@ void checkTwins(const std::string& name, bool expect_same_scales)
   CHECK(readCsv(u.dir + "/points.csv").rows.size() == u.config.steps * m.points.size());
   CHECK(readCsv(u.dir + "/links.csv").rows.size() ==
         static_cast<std::size_t>(u.config.steps * (m.nlinks() - 1)));
-  compareRuns(u, j, files);
+  compareRuns(u, j, files, same_loop_frames && sameLengthScales(u.config.model, j.config.model));
 }
 
 }  // namespace
 
 TEST_CASE("four-bar: URDF and JSON twin give the same step tables")
 {
-  checkTwins("fourbar", true);
+  checkTwins("fourbar", true, true);
 }
 
 TEST_CASE("thesis robot: URDF and JSON twin give the same step tables")
 {
-  checkTwins("kulkarni1985", false);
+  // The loop size does not depend on where the link frames sit; link 1's frame does (DH: at
+  // joint 2, URDF: at joint 1).
+  checkTwins("kulkarni1985", true, false);
 }
 
 TEST_CASE("spatial seven-joint loop: URDF and JSON twin give the same step tables")
 {
-  checkTwins("spatial_loop", true);
+  checkTwins("spatial_loop", true, true);
 }
 
 namespace {
@@ -287,10 +296,10 @@ TEST_CASE("URDF and JSON twin: the same reactions and efforts (four-bar, thesis 
 
 TEST_CASE("thesis robot: the URDF gives the kinematics of data/kulkarni1985/config.json")
 {
-  // The project's own configuration of the thesis robot (DH, kinematics only: no masses, so
-  // the dynamics tables are not compared).
+  // The project's own configuration of the thesis robot (DH; its inertial data are its own, so
+  // only the kinematic tables are compared, and sigma_min not: link 1's frame differs).
   const std::string out = std::string(MIXEDLOOP_BINARY_DIR) + "/urdf_twins/kulkarni1985_project";
   const Outcome u = run(kData + "/urdf/kulkarni1985.json", out + "/urdf");
   const Outcome c = run(kData + "/kulkarni1985/config.json", out + "/config");
-  compareRuns(u, c, {"joints.csv", "points.csv", "links.csv", "solver.csv"});
+  compareRuns(u, c, {"joints.csv", "points.csv", "links.csv", "solver.csv"}, false);
 }
