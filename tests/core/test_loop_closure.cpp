@@ -16,12 +16,20 @@ using namespace mixedloop::test;
 
 namespace {
 
+/// One instant against the closed form: the largest error and the tolerance that applies there.
+struct ClosedFormRun {
+  SolveStatus status = SolveStatus::Ok;
+  double error = 0, tolerance = 0;
+  std::string worst;
+  /// err / tol, with a description, for MaxError.
+  std::string describe() const { return worst + " (error " + sci(error) + ", tolerance " + sci(tolerance) + ")"; }
+};
+
 /// Runs one instant: driven (q, qd, qdd) set from the map, unknowns estimated `offset` away from
-/// the closed form, then the whole kinematic analysis. Returns the worst closed-form error.
+/// the closed form, then the whole kinematic analysis.
 template <typename T>
-double runClosedForm(const ModelTpl<T>& m, const std::vector<VariableMap>& maps,
-                     const std::vector<Motion1>& coords, std::string& worst,
-                     SolveStatus& status, double offset = 0.15)
+ClosedFormRun runClosedForm(const ModelTpl<T>& m, const std::vector<VariableMap>& maps,
+                            const std::vector<Motion1>& coords, double offset = 0.15)
 {
   DataTpl<T> data(m);
   VectorXTpl<T> q = estimateFrom<T>(m, maps, coords, offset);
@@ -33,9 +41,11 @@ double runClosedForm(const ModelTpl<T>& m, const std::vector<VariableMap>& maps,
     qd[i] = T(e.qd);
     qdd[i] = T(e.qdd);
   }
-  const auto res = analyzeKinematics(m, data, q, qd, qdd);
-  status = res.status;
-  return closedFormError(m, q, qd, qdd, maps, coords, &worst);
+  ClosedFormRun r;
+  r.status = analyzeKinematics(m, data, q, qd, qdd).status;
+  r.error = closedFormError(m, q, qd, qdd, maps, coords, &r.worst);
+  r.tolerance = closedFormTolerance<T>(smallestSingularValue(data));
+  return r;
 }
 
 }  // namespace
@@ -45,8 +55,7 @@ TEMPLATE_TEST_CASE("four-bar: positions, velocities, accelerations match Freuden
 {
   using T = TestType;
   const FourBarDims dims;  // Grashof crank-rocker: the crank turns fully
-  const double tol = closedFormTolerance<T>();
-  MaxError worst_all;
+  MaxError worst_all;  // of error / tolerance
   for (Placement p : {Placement::Dh, Placement::OriginAxis}) {
     // Two routes to a model in T: built in T, and built in double then cast.
     const ModelTpl<T> built = fourBar<T>(dims, p);
@@ -57,17 +66,15 @@ TEMPLATE_TEST_CASE("four-bar: positions, velocities, accelerations match Freuden
           const Motion1 crank{t2, 1.5, -2.5};
           const FourBarSolution cf = fourBarClosedForm(dims, crank, branch);
           REQUIRE(cf.assembles);
-          std::string worst;
-          SolveStatus st;
-          const double err = runClosedForm(*m, fourBarVariables(p), {crank, cf.t3, cf.t4}, worst, st);
+          const ClosedFormRun r = runClosedForm(*m, fourBarVariables(p), {crank, cf.t3, cf.t4});
           INFO(scalarName<T>() << ", " << toString(p) << (m == &cast ? ", cast" : ", built")
-                               << ", branch " << branch << ", crank " << t2 << ": " << worst);
-          REQUIRE(st == SolveStatus::Ok);
-          CHECK(err < tol);
-          worst_all.add(err, worst);
+                               << ", branch " << branch << ", crank " << t2 << ": " << r.describe());
+          REQUIRE(r.status == SolveStatus::Ok);
+          CHECK(r.error < r.tolerance);
+          worst_all.add(r.error / r.tolerance, r.describe());
         }
   }
-  MIXEDLOOP_CHECK_MAX(worst_all, tol);
+  MIXEDLOOP_CHECK_MAX(worst_all, 1.0);
 }
 
 TEMPLATE_TEST_CASE("slider-crank driven by the crank matches its closed form",
@@ -75,8 +82,7 @@ TEMPLATE_TEST_CASE("slider-crank driven by the crank matches its closed form",
 {
   using T = TestType;
   const SliderCrankDims dims;
-  const double tol = closedFormTolerance<T>();
-  MaxError worst_all;
+  MaxError worst_all;  // of error / tolerance
   for (Placement p : {Placement::Dh, Placement::OriginAxis}) {
     const ModelTpl<T> built = sliderCrank<T>(dims, p, "O");
     const ModelTpl<T> cast = sliderCrank<double>(dims, p, "O").template cast<T>();
@@ -85,17 +91,15 @@ TEMPLATE_TEST_CASE("slider-crank driven by the crank matches its closed form",
         const Motion1 crank{th, 2.0, 1.5};
         const SliderCrankSolution cf = sliderCrankFromCrank(dims, crank);
         REQUIRE(cf.assembles);
-        std::string worst;
-        SolveStatus st;
-        const double err = runClosedForm(*m, sliderCrankVariables(p), {cf.th, cf.ph, cf.x}, worst, st);
+        const ClosedFormRun r = runClosedForm(*m, sliderCrankVariables(p), {cf.th, cf.ph, cf.x});
         INFO(scalarName<T>() << ", " << toString(p) << (m == &cast ? ", cast" : ", built")
-                             << ", crank " << th << ": " << worst);
-        REQUIRE(st == SolveStatus::Ok);
-        CHECK(err < tol);
-        worst_all.add(err, worst);
+                             << ", crank " << th << ": " << r.describe());
+        REQUIRE(r.status == SolveStatus::Ok);
+        CHECK(r.error < r.tolerance);
+        worst_all.add(r.error / r.tolerance, r.describe());
       }
   }
-  MIXEDLOOP_CHECK_MAX(worst_all, tol);
+  MIXEDLOOP_CHECK_MAX(worst_all, 1.0);
 }
 
 TEMPLATE_TEST_CASE("slider-crank driven by the slider (crank unknown) matches its closed form",
@@ -103,8 +107,7 @@ TEMPLATE_TEST_CASE("slider-crank driven by the slider (crank unknown) matches it
 {
   using T = TestType;
   const SliderCrankDims dims;
-  const double tol = closedFormTolerance<T>();
-  MaxError worst_all;
+  MaxError worst_all;  // of error / tolerance
   for (Placement p : {Placement::Dh, Placement::OriginAxis}) {
     const ModelTpl<T> built = sliderCrank<T>(dims, p, "slide");
     const ModelTpl<T> cast = sliderCrank<double>(dims, p, "slide").template cast<T>();
@@ -116,18 +119,15 @@ TEMPLATE_TEST_CASE("slider-crank driven by the slider (crank unknown) matches it
           const Motion1 slider{x, -0.8, 1.2};
           const SliderCrankSolution cf = sliderCrankFromSlider(dims, slider, branch);
           REQUIRE(cf.assembles);
-          std::string worst;
-          SolveStatus st;
-          const double err =
-              runClosedForm(*m, sliderCrankVariables(p), {cf.th, cf.ph, cf.x}, worst, st, 0.1);
+          const ClosedFormRun r = runClosedForm(*m, sliderCrankVariables(p), {cf.th, cf.ph, cf.x}, 0.1);
           INFO(scalarName<T>() << ", " << toString(p) << (m == &cast ? ", cast" : ", built")
-                               << ", branch " << branch << ", slider " << x << ": " << worst);
-          REQUIRE(st == SolveStatus::Ok);
-          CHECK(err < tol);
-          worst_all.add(err, worst);
+                               << ", branch " << branch << ", slider " << x << ": " << r.describe());
+          REQUIRE(r.status == SolveStatus::Ok);
+          CHECK(r.error < r.tolerance);
+          worst_all.add(r.error / r.tolerance, r.describe());
         }
   }
-  MIXEDLOOP_CHECK_MAX(worst_all, tol);
+  MIXEDLOOP_CHECK_MAX(worst_all, 1.0);
 }
 
 TEST_CASE("the closed forms' rates and accelerations are the derivatives of their positions",

@@ -31,20 +31,37 @@ inline double angleDiff(double a, double b)
 }
 
 /// Accuracy of the closed-form comparisons for scalar type S, on q, qd and qdd alike (relative to
-/// max(1, |value|)).
+/// max(1, |value|)), at an instant where the solver's scaled J_u has smallest singular value
+/// `sigma_min` (absolute, not relative to sigma_max).
 ///
 /// double: 1e-10, as the project requires (the solver closes to a scaled residual of 1e-12, and
 /// Newton's last step lands near machine precision; measured: below 1e-12).
-/// float (eps = 1.19e-7): every parameter carries a rounding of eps / 2 and the solver stops at a
-/// scaled residual of 100 eps; an error of the loop equation maps to the joint variables through
-/// 1 / sigma_min of J_u (below 5 for the mechanisms here), and on to rates and accelerations
-/// through products of a few more such factors. So 500 eps (6.0e-5): far above what float
-/// rounding produces (measured: about 120 eps) and far below any error of the method (a wrong
-/// sign or a missing term is of the order of the values themselves).
-template <typename S> double closedFormTolerance()
+/// float (eps = 1.19e-7): the solver stops once the scaled residual is below its tolerance
+/// tau = 100 eps (SolverSettingsTpl<float>), which may happen just below tau; that residual,
+/// plus the rounding of the parameters (eps / 2 each, some 10 eps on the residual), maps to the
+/// unknowns through 1 / sigma_min, and on to rates and accelerations (solved on the same J_u at
+/// rates of order one) with a factor of the same order: (tau + 10 eps) * 3 / sigma_min. That is
+/// 1.6e-4 at sigma_min = 0.25 and 4e-4 at 0.1 (near a dead point): float precision, where a
+/// wrong sign or a missing term is of the order of the values themselves.
+template <typename S> double closedFormTolerance(double sigma_min)
 {
   if (std::is_same<S, double>::value) return 1e-10;
-  return 500.0 * double(std::numeric_limits<S>::epsilon());
+  const double eps = double(std::numeric_limits<S>::epsilon());
+  const double tau = double(SolverSettingsTpl<S>{}.tolerance);
+  return 3 * (tau + 10 * eps) / sigma_min;
+}
+
+/// Smallest singular value of the scaled J_u of every group, as the solver left it.
+template <typename S> double smallestSingularValue(const DataTpl<S>& data)
+{
+  double s = std::numeric_limits<double>::infinity();
+  for (const auto& g : data.groups) {
+    if (g.Ju.cols() == 0) continue;
+    const Eigen::MatrixXd ju = g.Ju.template cast<double>();
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(ju);
+    s = std::min(s, svd.singularValues()(svd.singularValues().size() - 1));
+  }
+  return s;
 }
 
 /// A number in scientific notation, for messages (Catch prints doubles in fixed notation).
