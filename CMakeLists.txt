@@ -8,7 +8,13 @@ endif()
 
 option(MIXEDLOOP_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(MIXEDLOOP_BUILD_APPS "Build the mlrobot command" ${PROJECT_IS_TOP_LEVEL})
-option(MIXEDLOOP_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" OFF)
+set(_mixedloop_bench_default OFF)
+if(PROJECT_IS_TOP_LEVEL)
+  find_package(benchmark QUIET)
+  set(_mixedloop_bench_default ${benchmark_FOUND})
+endif()
+option(MIXEDLOOP_BUILD_BENCH "Build the benchmarks (Google Benchmark; not run by the tests)"
+       ${_mixedloop_bench_default})
 option(MIXEDLOOP_INSTALL "Generate the install rules" ${PROJECT_IS_TOP_LEVEL})
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES AND PROJECT_IS_TOP_LEVEL)
