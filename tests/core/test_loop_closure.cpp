@@ -56,7 +56,7 @@ TEMPLATE_TEST_CASE("four-bar: positions, velocities, accelerations match Freuden
   using T = TestType;
   const FourBarDims dims;  // Grashof crank-rocker: the crank turns fully
   MaxError worst_all;  // of error / tolerance
-  for (Placement p : {Placement::Dh, Placement::OriginAxis}) {
+  for (Placement p : {Placement::Dh, Placement::OriginAxis, Placement::OriginAxisFromGround}) {
     // Two routes to a model in T: built in T, and built in double then cast.
     const ModelTpl<T> built = fourBar<T>(dims, p);
     const ModelTpl<T> cast = fourBar<double>(dims, p).template cast<T>();

@@ -101,15 +101,8 @@ TEST_CASE("topology: tree joints, cut joints, loops and their signs", "[model_bu
   }
   SECTION("the tree joint is the first joint, in order, that names the link as child")
   {
-    ModelBuilder b;
-    for (const char* l : {"crank", "coupler", "rocker"}) b.addLink(l);
-    const Vector3 z = Vector3::UnitZ();
-    addOriginAxis(b, "O2", JointType::Revolute, "ground", "crank", Transform::Identity(), z);
-    addOriginAxis(b, "A", JointType::Revolute, "crank", "coupler", translationXyz(d.a, 0, 0), z);
-    addOriginAxis(b, "B", JointType::Revolute, "coupler", "rocker", translationXyz(d.b, 0, 0), z);
-    addOriginAxis(b, "O4", JointType::Revolute, "ground", "rocker", translationXyz(d.d, 0, 0), z);
-    b.setDriven("O2");
-    const Model m = b.build();
+    // O4 (ground -> rocker) comes after B (coupler -> rocker) in the list.
+    const Model m = fourBar<double>(d, Placement::OriginAxisFromGround);
     CHECK(m.links[static_cast<std::size_t>(m.findLink("rocker"))].tree_joint == m.findJoint("B"));
     CHECK(!m.joints[static_cast<std::size_t>(m.findJoint("B"))].cut);
     CHECK(m.joints[static_cast<std::size_t>(m.findJoint("O4"))].cut);

@@ -38,6 +38,13 @@ inline std::vector<FdCase> fdCases()
     const auto cf2 = fourBarClosedForm(d, in2, -1);
     cases.push_back(planarCase("four-bar origin/axis", fourBar<double>(d, Placement::OriginAxis),
                                fourBarVariables(Placement::OriginAxis), {in2, cf2.t3, cf2.t4}, 0.9, -0.6));
+    // Child-side joints with moving parents: the sign of their velocity-product terms matters.
+    const Motion1 in3{5.0, 0, 0};
+    const auto cf3 = fourBarClosedForm(d, in3, +1);
+    cases.push_back(planarCase("four-bar origin/axis, cut joint from ground",
+                               fourBar<double>(d, Placement::OriginAxisFromGround),
+                               fourBarVariables(Placement::OriginAxisFromGround), {in3, cf3.t3, cf3.t4},
+                               0.9, -0.6));
   }
   {
     const SliderCrankDims d;

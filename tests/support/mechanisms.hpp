@@ -19,9 +19,20 @@
 namespace mixedloop {
 namespace test {
 
-enum class Placement { Dh, OriginAxis };
+/// Dh and OriginAxis as described with each mechanism; OriginAxisFromGround (four-bar only): a
+/// serial origin/axis tree whose cut joint runs from ground to the last link, so that every tree
+/// joint of the loop is on the child side (sign -1) and most have a moving parent.
+enum class Placement { Dh, OriginAxis, OriginAxisFromGround };
 
-inline const char* toString(Placement p) { return p == Placement::Dh ? "DH" : "origin/axis"; }
+inline const char* toString(Placement p)
+{
+  switch (p) {
+    case Placement::Dh: return "DH";
+    case Placement::OriginAxis: return "origin/axis";
+    case Placement::OriginAxisFromGround: return "origin/axis, cut joint from ground";
+  }
+  return "?";
+}
 
 template <typename S>
 void addDh(ModelBuilderTpl<S>& b, const std::string& name, JointType type, const std::string& parent,
@@ -78,6 +89,10 @@ struct VariableMap {
 //   O2: ground -> crank (axis -y), A: crank -> coupler (origin a x, axis -y),
 //   O4: ground -> rocker (origin d x, axis +y: its variable is -t4),
 //   B: coupler -> rocker, the cut joint (origin b x in the coupler, child_origin c x in the rocker).
+// Origin/axis from ground: in the x-y plane, link frames at their proximal joints,
+//   O2: ground -> crank, A: crank -> coupler (origin a x), B: coupler -> rocker (origin b x; the
+//   rocker's x runs from B to O4), O4: ground -> rocker, the cut joint (origin d x in ground,
+//   child_origin c x in the rocker; its variable is t4 + pi).
 // Points: "P" on the coupler, off the line AB.
 
 template <typename S>
@@ -92,6 +107,14 @@ ModelTpl<S> fourBar(const FourBarDims& m, Placement p, const std::vector<std::st
     addDh(b, "B", JointType::Revolute, "coupler", "rocker", m.c);
     addDh(b, "O4", JointType::Revolute, "rocker", "ground", -m.d);
     b.addPoint("P", "coupler", Vector3Tpl<S>(S(-0.4 * m.b), S(0.7), S(0.2)));
+  } else if (p == Placement::OriginAxisFromGround) {
+    const Vector3 z = Vector3::UnitZ();
+    addOriginAxis(b, "O2", JointType::Revolute, "ground", "crank", Transform::Identity(), z);
+    addOriginAxis(b, "A", JointType::Revolute, "crank", "coupler", translationXyz(m.a, 0, 0), z);
+    addOriginAxis(b, "B", JointType::Revolute, "coupler", "rocker", translationXyz(m.b, 0, 0), z);
+    addOriginAxis(b, "O4", JointType::Revolute, "ground", "rocker", translationXyz(m.d, 0, 0), z,
+                  translationXyz(m.c, 0, 0));
+    b.addPoint("P", "coupler", Vector3Tpl<S>(S(0.6 * m.b), S(0.5), S(-0.3)));
   } else {
     const Vector3 about(0, -1, 0);
     addOriginAxis(b, "O2", JointType::Revolute, "ground", "crank", Transform::Identity(), about);
@@ -113,6 +136,11 @@ inline std::vector<VariableMap> fourBarVariables(Placement p)
             {"A", false, {-1, 1, 0}, 0},
             {"B", false, {0, -1, 1}, kPi},
             {"O4", false, {0, 0, -1}, -kPi}};
+  if (p == Placement::OriginAxisFromGround)
+    return {{"O2", false, {1, 0, 0}, 0},
+            {"A", false, {-1, 1, 0}, 0},
+            {"B", false, {0, -1, 1}, kPi},
+            {"O4", false, {0, 0, 1}, kPi}};
   return {{"O2", false, {1, 0, 0}, 0},
           {"A", false, {-1, 1, 0}, 0},
           {"O4", false, {0, 0, -1}, 0},
