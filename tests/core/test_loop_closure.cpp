@@ -74,7 +74,7 @@ TEMPLATE_TEST_CASE("four-bar: positions, velocities, accelerations match Freuden
           worst_all.add(r.error / r.tolerance, r.describe());
         }
   }
-  MIXEDLOOP_CHECK_MAX(worst_all, 1.0);
+  MIXEDLOOP_CHECK_MAX_RATIO(worst_all);
 }
 
 TEMPLATE_TEST_CASE("slider-crank driven by the crank matches its closed form",
@@ -99,7 +99,7 @@ TEMPLATE_TEST_CASE("slider-crank driven by the crank matches its closed form",
         worst_all.add(r.error / r.tolerance, r.describe());
       }
   }
-  MIXEDLOOP_CHECK_MAX(worst_all, 1.0);
+  MIXEDLOOP_CHECK_MAX_RATIO(worst_all);
 }
 
 TEMPLATE_TEST_CASE("slider-crank driven by the slider (crank unknown) matches its closed form",
@@ -127,7 +127,7 @@ TEMPLATE_TEST_CASE("slider-crank driven by the slider (crank unknown) matches it
           worst_all.add(r.error / r.tolerance, r.describe());
         }
   }
-  MIXEDLOOP_CHECK_MAX(worst_all, 1.0);
+  MIXEDLOOP_CHECK_MAX_RATIO(worst_all);
 }
 
 TEST_CASE("the closed forms' rates and accelerations are the derivatives of their positions",

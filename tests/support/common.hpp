@@ -94,6 +94,14 @@ struct MaxError {
     CHECK((max_error).value < (tolerance));                                                   \
   } while (0)
 
+/// Final check of a test case whose MaxError holds error / tolerance ratios.
+#define MIXEDLOOP_CHECK_MAX_RATIO(max_ratio)                                                   \
+  do {                                                                                        \
+    INFO("largest error / tolerance " << ::mixedloop::test::sci((max_ratio).value) << " at "  \
+                                      << (max_ratio).where);                                  \
+    CHECK((max_ratio).value < 1.0);                                                           \
+  } while (0)
+
 template <typename S> std::string scalarName()
 {
   return std::is_same<S, double>::value ? "double" : "float";
