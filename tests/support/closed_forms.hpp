@@ -208,7 +208,8 @@ struct PlanarVectorLoops {
     return r;
   }
 
-  /// Newton from t (driven entries fixed); returns false if it does not reach 1e-14.
+  /// Newton from t (driven entries fixed) to a residual below 1e-14; false if, after 50
+  /// iterations, it is not even below 1e-13.
   bool solvePosition(Eigen::VectorXd& t) const
   {
     const int nu = unknowns();
