@@ -51,7 +51,15 @@ template <typename S> struct GroupDataTpl {
   MatrixX R;       ///< unknowns x unknowns: the triangular factor, for its singular values
   Eigen::ColPivHouseholderQR<MatrixX> qr;
   Eigen::JacobiSVD<MatrixX> svd;
-
+  /// The joints whose placements the group's loop equations read (tree joints from ground to both
+  /// ends of each loop, in tree order, then the cut joints): all that a Newton iteration re-places.
+  std::vector<int> place_tree;
+  std::vector<int> place_cut;
+  /// Warm start: the driven and unknown values (unscaled) at the last closed solution, whose J_d
+  /// and factorization of J_u are still in this workspace; `warm` when they are valid.
+  VectorX last_driven;
+  VectorX last_unknown;
+  bool warm = false;
   GroupDataTpl(int rows, int nu, int nd)
       : Ju(MatrixX::Zero(rows, nu)),
         Jd(MatrixX::Zero(rows, nd)),
@@ -61,7 +69,9 @@ template <typename S> struct GroupDataTpl {
         work(VectorX::Zero(std::max(1, std::max(rows, nu)))),
         R(MatrixX::Zero(nu, nu)),
         qr(rows, nu),
-        svd(nu, nu)
+        svd(nu, nu),
+        last_driven(VectorX::Zero(nd)),
+        last_unknown(VectorX::Zero(nu))
   {
   }
 };
@@ -117,7 +127,11 @@ template <typename S> struct DataTpl {
   std::vector<GroupStaticsTpl<S>> statics;
   /// Per joint: the loops whose cut-joint wrench passes through it, and with which sign.
   std::vector<std::vector<std::pair<int, int>>> joint_loops;
-
+  /// Tree joints that no group re-places while closing its loops (placed once the loops are
+  /// closed), in tree order; `place_all_after_closure` when a group's placements read another
+  /// group's unknowns, so that everything is placed again once all groups are closed.
+  std::vector<int> place_rest;
+  bool place_all_after_closure = false;
   explicit DataTpl(const ModelTpl<S>& model)
       : oMi(model.links.size(), Transform::Identity()),
         oMj(model.joints.size(), Transform::Identity()),
@@ -162,6 +176,41 @@ template <typename S> struct DataTpl {
       for (int l : g.loops) scale = std::max(scale, model.loops[static_cast<std::size_t>(l)].length_scale);
       groups.back().scale = scale > S(0) ? scale : S(1);
     }
+    buildPlacementLists(model);
+  }
+
+ private:
+  void buildPlacementLists(const ModelTpl<S>& model)
+  {
+    std::vector<char> covered(model.joints.size(), 0);
+    std::vector<int> group_of_unknown(model.variables.size(), -1);
+    for (std::size_t gi = 0; gi < model.groups.size(); ++gi)
+      for (int var : model.groups[gi].unknowns) group_of_unknown[static_cast<std::size_t>(var)] = static_cast<int>(gi);
+    for (std::size_t gi = 0; gi < model.groups.size(); ++gi) {
+      std::vector<char> need(model.joints.size(), 0);
+      for (int l : model.groups[gi].loops) {
+        const auto& loop = model.loops[static_cast<std::size_t>(l)];
+        for (int link : {loop.parent_link, loop.child_link})
+          while (link != 0) {
+            const int tj = model.links[static_cast<std::size_t>(link)].tree_joint;
+            need[static_cast<std::size_t>(tj)] = 1;
+            link = model.joints[static_cast<std::size_t>(tj)].parent;
+          }
+        groups[gi].place_cut.push_back(loop.cut_joint);
+      }
+      for (int tj : model.tree_order)
+        if (need[static_cast<std::size_t>(tj)]) {
+          groups[gi].place_tree.push_back(tj);
+          covered[static_cast<std::size_t>(tj)] = 1;
+          // A later group's unknown moves this group's loops after they were closed.
+          const auto& jt = model.joints[static_cast<std::size_t>(tj)];
+          for (int var : {jt.var_theta, jt.var_s})
+            if (var >= 0 && group_of_unknown[static_cast<std::size_t>(var)] > static_cast<int>(gi))
+              place_all_after_closure = true;
+        }
+    }
+    for (int tj : model.tree_order)
+      if (!covered[static_cast<std::size_t>(tj)]) place_rest.push_back(tj);
   }
 };
 

@@ -13,6 +13,7 @@
 
 #include <mixedloop/kinematics.hpp>
 
+#include <cassert>
 #include <limits>
 
 namespace mixedloop {
@@ -134,38 +135,105 @@ template <typename S> S sigmaRatio(GroupDataTpl<S>& g)
 
 }  // namespace detail
 
+namespace detail {
+
+/// Re-places what group g's loop equations read (see GroupDataTpl::place_tree).
+template <typename S, typename VecQ>
+void placeGroup(const ModelTpl<S>& model, DataTpl<S>& data, const Eigen::MatrixBase<VecQ>& q,
+                const GroupDataTpl<S>& g)
+{
+  for (int ji : g.place_tree) placeTreeJoint(model, data, q, ji);
+  for (int ji : g.place_cut) placeJoint(model, data, q, ji);
+}
+
+/// First-order predictor of a warm start: when the unknowns in q are still the group's last
+/// solution (the caller has not put estimates in their place), moves them along the solution
+/// curve by the change of the driven values, dq_u = -J_u^+ J_d dq_d, on the last step's Jacobian
+/// and factorization (the loop velocity solve with dq_d for qd_d). Newton then starts from a
+/// residual of second order in the step. Returns whether it moved q.
+template <typename S, typename VecQ>
+bool predictUnknowns(const ModelTpl<S>& model, const LoopGroup& mg, GroupDataTpl<S>& g,
+                     Eigen::MatrixBase<VecQ>& q)
+{
+  if (!g.warm || mg.unknowns.empty()) return false;
+  for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui)
+    if (q[mg.unknowns[ui]] != g.last_unknown.coeff(static_cast<Eigen::Index>(ui))) return false;
+  bool moved = false;
+  for (std::size_t di = 0; di < mg.driven.size(); ++di) {
+    const int var = mg.driven[di];
+    S d = q[var] - g.last_driven.coeff(static_cast<Eigen::Index>(di));
+    moved = moved || d != S(0);
+    if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) d /= g.scale;
+    g.xd.coeffRef(static_cast<Eigen::Index>(di)) = d;
+  }
+  if (!moved) return false;
+  g.rhs.noalias() = -g.Jd * g.xd;
+  qrSolveInPlace(g.qr, g.rhs, g.x, g.work);
+  // A large predicted change (near a dead point, or a big jump of the driven values) is left to
+  // Newton from the last solution, as without a predictor.
+  if (!(g.x.cwiseAbs().maxCoeff() <= S(0.1))) return false;
+  for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
+    const int var = mg.unknowns[ui];
+    S dq = g.x.coeff(static_cast<Eigen::Index>(ui));
+    if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) dq *= g.scale;
+    q[var] += dq;
+  }
+  return true;
+}
+
+}  // namespace detail
+
 /// Closes every loop: Newton iteration on the unknown entries of q, starting from the values in
 /// q (the previous step, or the estimates). Reads the driven entries of q; writes the unknown
 /// ones; leaves data.oMi, data.oMj, data.axis at the solution and every group's factorization of
 /// J_u ready for solveLoopVelocity and solveLoopAcceleration. Fills data.loops.
+///
+/// When q still holds the unknowns of the last closed solution, a first-order predictor moves
+/// them along the solution curve first, and the first correction reuses the last factorization
+/// (a chord step) when the predicted residual is small; the tolerance and the reported residual
+/// are the same, the iteration count (Newton corrections after the predictor) is smaller.
 template <typename S, typename VecQ>
 [[nodiscard]] LoopClosureResultTpl<S> solveLoopClosure(const ModelTpl<S>& model, DataTpl<S>& data,
                                                        Eigen::MatrixBase<VecQ>& q,
                                                        const SolverSettingsTpl<S>& settings = {})
 {
+  assert(q.size() == model.nv());
   LoopClosureResultTpl<S> result;
-  updatePlacements(model, data, q);
+  data.oMi[0].setIdentity();
   for (int gi = 0; gi < static_cast<int>(model.groups.size()); ++gi) {
     const LoopGroup& mg = model.groups[static_cast<std::size_t>(gi)];
     GroupDataTpl<S>& g = data.groups[static_cast<std::size_t>(gi)];
+    const bool predicted = detail::predictUnknowns(model, mg, g, q);
     int it = 0;
     bool converged = false;
     for (;; ++it) {
+      detail::placeGroup(model, data, q, g);
       for (std::size_t li = 0; li < mg.loops.size(); ++li) {
         const int l = mg.loops[li];
         const S r = detail::loopResidual(model, data, model.loops[static_cast<std::size_t>(l)], g,
                                          static_cast<int>(li));
         data.loops[static_cast<std::size_t>(l)].residual = r;
       }
-      detail::buildGroupJacobian(model, data, gi, g);
-      g.qr.compute(g.Ju);
       const S scaled = g.rhs.norm();
-      if (!(scaled == scaled)) break;  // NaN: diverged
-      if (scaled <= settings.tolerance) {
-        converged = true;
+      if (!(scaled == scaled)) {  // NaN: diverged
+        detail::buildGroupJacobian(model, data, gi, g);
+        g.qr.compute(g.Ju);
         break;
       }
-      if (it >= settings.max_iterations) break;
+      // A predicted start is accepted as it is only far inside the tolerance: Newton's last
+      // correction lands near machine precision, and so must the corrected prediction.
+      converged = scaled <= settings.tolerance &&
+                  !(predicted && it == 0 && it < settings.max_iterations &&
+                    scaled > S(0.01) * settings.tolerance);
+      // After the predictor the residual is of second order in the step: one correction on the
+      // last factorization (J_u of the previous solution) gains as much as a Newton step.
+      const bool chord = predicted && it == 0 && !converged && it < settings.max_iterations &&
+                         scaled <= S(1e-4);
+      if (!chord) {
+        detail::buildGroupJacobian(model, data, gi, g);
+        g.qr.compute(g.Ju);
+      }
+      if (converged || it >= settings.max_iterations) break;
       g.rhs = -g.rhs;
       detail::qrSolveInPlace(g.qr, g.rhs, g.x, g.work);
       for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
@@ -174,12 +242,18 @@ template <typename S, typename VecQ>
         if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) dq *= g.scale;
         q[var] += dq;
       }
-      updatePlacements(model, data, q);
     }
     const S sigma = detail::sigmaRatio(g);
     for (int l : mg.loops) {
       data.loops[static_cast<std::size_t>(l)].iterations = it;
       data.loops[static_cast<std::size_t>(l)].sigma_min = sigma;
+    }
+    g.warm = converged && sigma >= settings.dead_point_tolerance;
+    if (g.warm) {
+      for (std::size_t di = 0; di < mg.driven.size(); ++di)
+        g.last_driven.coeffRef(static_cast<Eigen::Index>(di)) = q[mg.driven[di]];
+      for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui)
+        g.last_unknown.coeffRef(static_cast<Eigen::Index>(ui)) = q[mg.unknowns[ui]];
     }
     if (result.status == SolveStatus::Ok) {
       // A rank loss is a dead point whether or not Newton reached the tolerance: at an exact fold
@@ -201,6 +275,12 @@ template <typename S, typename VecQ>
       }
     }
     result.iterations = std::max(result.iterations, it);
+  }
+  // The rest of the tree (the open chains beyond the loops), at the closed q.
+  if (data.place_all_after_closure) {
+    updatePlacements(model, data, q);
+  } else {
+    for (int ji : data.place_rest) detail::placeTreeJoint(model, data, q, ji);
   }
   return result;
 }
@@ -295,6 +375,7 @@ MobilityReport checkMobility(const ModelTpl<S>& model, DataTpl<S>& data,
   for (int gi = 0; gi < static_cast<int>(model.groups.size()); ++gi) {
     GroupDataTpl<S>& g = data.groups[static_cast<std::size_t>(gi)];
     detail::buildGroupJacobian(model, data, gi, g);
+    g.warm = false;  // J_d no longer matches the factorization of the last solution
     const Eigen::Index nu = g.Ju.cols();
     MatrixXTpl<S> all(g.Ju.rows(), nu + g.Jd.cols());
     all << g.Ju, g.Jd;
