@@ -60,6 +60,12 @@ template <typename S> struct GroupDataTpl {
   VectorX last_driven;
   VectorX last_unknown;
   bool warm = false;
+  /// Right singular vectors of J_u for sigma_max and sigma_min from the last step (the starting
+  /// vectors of the iterations of detail::sigmaRatio), and its workspace.
+  VectorX v_max;
+  VectorX v_min;
+  VectorX sv_tmp;
+
   GroupDataTpl(int rows, int nu, int nd)
       : Ju(MatrixX::Zero(rows, nu)),
         Jd(MatrixX::Zero(rows, nd)),
@@ -71,7 +77,10 @@ template <typename S> struct GroupDataTpl {
         qr(rows, nu),
         svd(nu, nu),
         last_driven(VectorX::Zero(nd)),
-        last_unknown(VectorX::Zero(nu))
+        last_unknown(VectorX::Zero(nu)),
+        v_max(VectorX::Ones(nu)),
+        v_min(VectorX::Ones(nu)),
+        sv_tmp(VectorX::Zero(nu))
   {
   }
 };

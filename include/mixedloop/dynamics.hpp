@@ -93,18 +93,18 @@ template <typename S> Vector6Tpl<S> shiftMoment(const Vector6Tpl<S>& w0, const V
 template <typename QR, typename B, typename X, typename W>
 void minNormSolveInPlace(const QR& qr, const B& b, X& x, W& work)
 {
+  (void)work;
   const auto& m = qr.matrixQR();
-  const Eigen::Index n = m.rows();
   const Eigen::Index rank = qr.rank();
   const auto& perm = qr.colsPermutation().indices();
   x.setZero();
-  for (Eigen::Index i = 0; i < rank; ++i) x.coeffRef(i) = b.coeff(perm.coeff(i));
-  m.topLeftCorner(rank, rank).template triangularView<Eigen::Upper>().transpose().solveInPlace(
-      x.head(rank));
-  for (Eigen::Index i = rank - 1; i >= 0; --i) {
-    auto tail = x.tail(n - i);
-    tail.applyHouseholderOnTheLeft(m.col(i).tail(n - i - 1), qr.hCoeffs().coeff(i), work.data());
+  // R^T y = P^T b by forward substitution, then x = H_0 ... H_{rank-1} (y, 0).
+  for (Eigen::Index i = 0; i < rank; ++i) {
+    auto v = b.coeff(perm.coeff(i));
+    for (Eigen::Index j = 0; j < i; ++j) v -= m.coeff(j, i) * x.coeff(j);
+    x.coeffRef(i) = v / m.coeff(i, i);
   }
+  for (Eigen::Index i = rank - 1; i >= 0; --i) applyReflector(m, i, qr.hCoeffs().coeff(i), x);
 }
 
 }  // namespace detail

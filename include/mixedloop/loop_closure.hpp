@@ -41,6 +41,23 @@ using LoopClosureResult = LoopClosureResultTpl<double>;
 
 namespace detail {
 
+/// c <- H c for the Householder reflector H = I - tau v v^T, v = (1, m(i+1.., i)), acting on
+/// entries i.. of c. Written out: Eigen's applyHouseholderOnTheLeft on dynamic blocks costs more
+/// than the arithmetic at the sizes of a loop. (The loop solves keep Eigen's: in float, near a dead
+/// point, the closed-form tests see the difference of rounding.)
+template <typename M, typename C>
+inline void applyReflector(const M& m, Eigen::Index i, typename M::Scalar tau, C& c)
+{
+  using S = typename M::Scalar;
+  if (tau == S(0)) return;
+  const Eigen::Index rows = m.rows();
+  S dot = c.coeff(i);
+  for (Eigen::Index r = i + 1; r < rows; ++r) dot += m.coeff(r, i) * c.coeff(r);
+  dot *= tau;
+  c.coeffRef(i) -= dot;
+  for (Eigen::Index r = i + 1; r < rows; ++r) c.coeffRef(r) -= m.coeff(r, i) * dot;
+}
+
 /// Least-squares solve with a computed ColPivHouseholderQR, in place, without allocating:
 /// `c` (rows) is overwritten, `x` (cols) receives the basic solution over the numerical rank.
 template <typename QR, typename C, typename X, typename W>
@@ -117,11 +134,11 @@ void buildGroupJacobian(const ModelTpl<S>& model, const DataTpl<S>& data, int gi
   }
 }
 
-/// sigma_min / sigma_max of the factorized J_u, from its triangular factor.
-template <typename S> S sigmaRatio(GroupDataTpl<S>& g)
+/// sigma_min / sigma_max of the factorized J_u by a singular value decomposition of its
+/// triangular factor (J_u P = Q R: the same singular values).
+template <typename S> S sigmaRatioSvd(GroupDataTpl<S>& g)
 {
   const Eigen::Index n = g.R.rows();
-  if (n == 0) return S(1);
   const Eigen::Index rows = g.qr.matrixQR().rows();
   g.R.setZero();
   const Eigen::Index m = std::min(rows, n);
@@ -131,6 +148,77 @@ template <typename S> S sigmaRatio(GroupDataTpl<S>& g)
   const S smax = sv.coeff(0);
   if (!(smax > S(0))) return S(0);
   return sv.coeff(n - 1) / smax;
+}
+
+/// sigma_min / sigma_max of the factorized J_u, from its triangular factor R: power iteration on
+/// R^T R for sigma_max and inverse iteration (two triangular solves) for sigma_min, each started
+/// from the last step's singular vector, so that a step or two usually suffice; iterated until
+/// both estimates change by less than 1e-13 relative (then they agree with the SVD to about that),
+/// else, and for a singular or non-square R, the SVD of R (the dead-point test sees the same
+/// value either way).
+template <typename S> S sigmaRatio(GroupDataTpl<S>& g)
+{
+  const Eigen::Index n = g.R.rows();
+  if (n == 0) return S(1);
+  const auto& m = g.qr.matrixQR();
+  if (m.rows() < n) return sigmaRatioSvd(g);
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (!(m.coeff(i, i) != S(0))) return sigmaRatioSvd(g);
+  // Written out on the upper triangle of matrixQR: Eigen's triangular products and solves on
+  // dynamic blocks cost several times the arithmetic at these sizes.
+  auto& t = g.sv_tmp;
+  const auto rTimes = [&](const VectorXTpl<S>& v) {  // t = R v, returns |t|
+    S sq = S(0);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      S acc = S(0);
+      for (Eigen::Index j = i; j < n; ++j) acc += m.coeff(i, j) * v.coeff(j);
+      t.coeffRef(i) = acc;
+      sq += acc * acc;
+    }
+    return std::sqrt(sq);
+  };
+  const S rel = S(1e-13);
+  S smax = S(0), smin = S(0);
+  for (int k = 0; k < 40; ++k) {
+    // sigma_max: estimate |R v|, then v <- R^T R v / |.|.
+    const S smax_new = rTimes(g.v_max);
+    S nmax = S(0);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      S acc = S(0);
+      for (Eigen::Index i = 0; i <= j; ++i) acc += m.coeff(i, j) * t.coeff(i);
+      g.v_max.coeffRef(j) = acc;
+      nmax += acc * acc;
+    }
+    nmax = std::sqrt(nmax);
+    if (!(nmax > S(0))) return sigmaRatioSvd(g);
+    g.v_max /= nmax;
+    // sigma_min: estimate |R v|, then v <- (R^T R)^-1 v / |.| (R^T u = v forward, R w = u back).
+    const S smin_new = rTimes(g.v_min);
+    auto& v = g.v_min;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      S acc = v.coeff(i);
+      for (Eigen::Index j = 0; j < i; ++j) acc -= m.coeff(j, i) * v.coeff(j);
+      v.coeffRef(i) = acc / m.coeff(i, i);
+    }
+    S nmin = S(0);
+    for (Eigen::Index i = n - 1; i >= 0; --i) {
+      S acc = v.coeff(i);
+      for (Eigen::Index j = i + 1; j < n; ++j) acc -= m.coeff(i, j) * v.coeff(j);
+      v.coeffRef(i) = acc / m.coeff(i, i);
+      nmin += v.coeff(i) * v.coeff(i);
+    }
+    nmin = std::sqrt(nmin);
+    if (!(nmin > S(0)) || !(nmin < std::numeric_limits<S>::infinity())) return sigmaRatioSvd(g);
+    v /= nmin;
+    const bool done = k > 0 && std::abs(smax_new - smax) <= rel * smax_new &&
+                      std::abs(smin_new - smin) <= rel * smin_new;
+    smax = smax_new;
+    smin = smin_new;
+    if (done) return smax > S(0) ? smin / smax : S(0);
+  }
+  g.v_max.setOnes();
+  g.v_min.setOnes();
+  return sigmaRatioSvd(g);
 }
 
 }  // namespace detail
