@@ -141,6 +141,11 @@ template <typename S> struct DataTpl {
   /// group's unknowns, so that everything is placed again once all groups are closed.
   std::vector<int> place_rest;
   bool place_all_after_closure = false;
+  /// Per link: the joints of which it is the child, and those of which it is the parent (the
+  /// wrench balance of each link in computeDynamics).
+  std::vector<std::vector<int>> link_child_joints;
+  std::vector<std::vector<int>> link_parent_joints;
+
   explicit DataTpl(const ModelTpl<S>& model)
       : oMi(model.links.size(), Transform::Identity()),
         oMj(model.joints.size(), Transform::Identity()),
@@ -155,8 +160,15 @@ template <typename S> struct DataTpl {
         joint0(model.joints.size(), Vector6::Zero()),
         reaction(model.joints.size(), Vector6::Zero()),
         effort(VectorXTpl<S>::Zero(model.nv())),
-        joint_loops(model.joints.size())
+        joint_loops(model.joints.size()),
+        link_child_joints(model.links.size()),
+        link_parent_joints(model.links.size())
   {
+    for (int j = 0; j < model.njoints(); ++j) {
+      const auto& jt = model.joints[static_cast<std::size_t>(j)];
+      link_child_joints[static_cast<std::size_t>(jt.child)].push_back(j);
+      link_parent_joints[static_cast<std::size_t>(jt.parent)].push_back(j);
+    }
     for (std::size_t l = 0; l < model.loops.size(); ++l) {
       const auto& loop = model.loops[l];
       for (std::size_t i = 0; i < loop.joints.size(); ++i)

@@ -39,25 +39,42 @@ using DynamicsReport = DynamicsReportTpl<double>;
 
 namespace detail {
 
+/// Rate of change of a link's kinetic and potential energy, term by term (for the power check).
+template <typename S> struct EnergyRateTpl {
+  S kin_lin = S(0);  ///< m vc . ac
+  S kin_rot = S(0);  ///< w . (I_w alpha)
+  S pot = S(0);      ///< -m g . vc
+};
+
 /// Inertial minus applied wrench of one link (what its joints must supply), moment about the base
-/// origin. Reads data.oMi, data.v, data.a.
+/// origin, and the rates of its energies. Reads data.oMi, data.v, data.a. The inertia acts in the
+/// link frame (R I R^T x = R (I (R^T x))), which spares the two 3 x 3 products of I_w.
 template <typename S>
-Vector6Tpl<S> linkNetWrench(const ModelTpl<S>& model, const DataTpl<S>& data, int link)
+Vector6Tpl<S> linkNetWrench(const ModelTpl<S>& model, const DataTpl<S>& data, int link,
+                            EnergyRateTpl<S>* rate = nullptr)
 {
   const auto l = static_cast<std::size_t>(link);
   const InertiaTpl<S>& in = model.links[l].inertia;
   const TransformTpl<S>& oMi = data.oMi[l];
+  const Matrix3Tpl<S> r = oMi.linear();
   const Vector3Tpl<S> w = data.v[l].template tail<3>();
   const Vector3Tpl<S> alpha = data.a[l].template tail<3>();
   const Vector3Tpl<S> c = oMi * in.com;
   const Vector3Tpl<S> vc = pointVelocity<S>(data.v[l], c);
   const Vector3Tpl<S> ac = pointAcceleration<S>(data.v[l], data.a[l], c, vc);
-  const Matrix3Tpl<S> i_w = oMi.linear() * in.inertia * oMi.linear().transpose();
+  const Vector3Tpl<S> w_l = r.transpose() * w;
+  const Vector3Tpl<S> i_alpha_l = in.inertia * (r.transpose() * alpha);
+  const Vector3Tpl<S> i_w_l = in.inertia * w_l;
   Vector6Tpl<S> net;
   // Rate of change of linear momentum, and of angular momentum about the base origin.
   const Vector3Tpl<S> f = in.mass * (ac - model.gravity);
   net.template head<3>() = f;
-  net.template tail<3>() = i_w * alpha + w.cross(i_w * w) + c.cross(f);
+  net.template tail<3>() = r * (i_alpha_l + w_l.cross(i_w_l)) + c.cross(f);
+  if (rate) {
+    rate->kin_lin = in.mass * vc.dot(ac);
+    rate->kin_rot = w_l.dot(i_alpha_l);
+    rate->pot = -in.mass * model.gravity.dot(vc);
+  }
   return net;
 }
 
@@ -118,7 +135,13 @@ DynamicsReportTpl<S> computeDynamics(const ModelTpl<S>& model, DataTpl<S>& data,
 {
   // Newton-Euler backward pass over the tree, without the cut-joint wrenches: W0_j is what joint j
   // must transmit to move everything beyond it.
-  for (int l = 1; l < model.nlinks(); ++l) data.net0[static_cast<std::size_t>(l)] = detail::linkNetWrench(model, data, l);
+  S de = S(0), de_scale = S(0);  // d/dt (kinetic + potential energy), and its scale
+  for (int l = 1; l < model.nlinks(); ++l) {
+    detail::EnergyRateTpl<S> rate;
+    data.net0[static_cast<std::size_t>(l)] = detail::linkNetWrench(model, data, l, &rate);
+    de += rate.kin_lin + rate.kin_rot + rate.pot;
+    de_scale += std::abs(rate.kin_lin) + std::abs(rate.kin_rot) + std::abs(rate.pot);
+  }
   for (const auto& load : model.loads)
     data.net0[static_cast<std::size_t>(load.link)] -= detail::loadWrench(load, data.oMi[static_cast<std::size_t>(load.link)]);
   for (int l = 1; l < model.nlinks(); ++l) {
@@ -196,11 +219,8 @@ DynamicsReportTpl<S> computeDynamics(const ModelTpl<S>& model, DataTpl<S>& data,
   for (int l = 1; l < model.nlinks(); ++l) {
     Vector6Tpl<S> r = -data.net0[static_cast<std::size_t>(l)];
     biggest = std::max(biggest, data.net0[static_cast<std::size_t>(l)].norm());
-    for (int j = 0; j < model.njoints(); ++j) {
-      const auto& jt = model.joints[static_cast<std::size_t>(j)];
-      if (jt.child == l) r += data.joint0[static_cast<std::size_t>(j)];
-      if (jt.parent == l) r -= data.joint0[static_cast<std::size_t>(j)];
-    }
+    for (int j : data.link_child_joints[static_cast<std::size_t>(l)]) r += data.joint0[static_cast<std::size_t>(j)];
+    for (int j : data.link_parent_joints[static_cast<std::size_t>(l)]) r -= data.joint0[static_cast<std::size_t>(j)];
     const Vector3Tpl<S> o = data.oMi[static_cast<std::size_t>(l)].translation();
     worst = std::max(worst, detail::shiftMoment<S>(r, o).norm());
   }
@@ -220,21 +240,7 @@ DynamicsReportTpl<S> computeDynamics(const ModelTpl<S>& model, DataTpl<S>& data,
     p_in += p;
     p_scale += std::abs(p);
   }
-  S de = S(0);
-  for (int l = 1; l < model.nlinks(); ++l) {
-    const auto li = static_cast<std::size_t>(l);
-    const InertiaTpl<S>& in = model.links[li].inertia;
-    const Vector3Tpl<S> c = data.oMi[li] * in.com;
-    const Vector3Tpl<S> vc = pointVelocity<S>(data.v[li], c);
-    const Vector3Tpl<S> ac = pointAcceleration<S>(data.v[li], data.a[li], c, vc);
-    const Vector3Tpl<S> w = data.v[li].template tail<3>();
-    const Matrix3Tpl<S> i_w = data.oMi[li].linear() * in.inertia * data.oMi[li].linear().transpose();
-    const S kin_lin = in.mass * vc.dot(ac);
-    const S kin_rot = w.dot(i_w * data.a[li].template tail<3>());
-    const S pot = -in.mass * model.gravity.dot(vc);
-    de += kin_lin + kin_rot + pot;
-    p_scale += std::abs(kin_lin) + std::abs(kin_rot) + std::abs(pot);
-  }
+  p_scale += de_scale;
   const S residual = std::abs(p_in - de);
   report.power_residual = p_scale > S(0) ? residual / p_scale : residual;
   return report;
