@@ -125,10 +125,18 @@ StepTables::StepTables(const Model& model, const Units& units, OutputFrame frame
   buffer(Table::Links).reserve(model.links.size() * (16 + 32 * 6) + names(link_names_));
   buffer(Table::Reactions).reserve(model.joints.size() * (16 + 32 * 8) + names(joint_names_));
   buffer(Table::Solver).reserve((model.loops.size() + 1) * (16 + 32 * 5) + names(loop_names_));
-  for (auto& b : buffers_) b.reserve(256);
+  // A buffer holds up to a block plus one step before it is written.
+  for (auto& b : buffers_) b.reserve(std::max<std::size_t>(b.capacity(), 256) + kBlockBytes);
 }
 
-StepTables::~StepTables() { close(); }
+StepTables::~StepTables()
+{
+  try {
+    close();
+  } catch (const InputError&) {
+    // A destructor cannot report it; close() called by the owner does.
+  }
+}
 
 void StepTables::open(const std::string& directory)
 {
@@ -142,6 +150,7 @@ void StepTables::open(const std::string& directory)
     paths_[t] = (fs::path(directory) / fileName(static_cast<Table>(t))).string();
     files_[t].reset(std::fopen(paths_[t].c_str(), "wb"));
     if (!files_[t]) throw InputError(paths_[t] + ": cannot write: " + std::strerror(errno));
+    std::setvbuf(files_[t].get(), nullptr, _IONBF, 0);  // the blocks are buffered here
     const char* h = header(static_cast<Table>(t), cylindrical_);
     if (std::fputs(h, files_[t].get()) < 0 || std::fflush(files_[t].get()) != 0)
       throw InputError(paths_[t] + ": cannot write");
@@ -151,25 +160,42 @@ void StepTables::open(const std::string& directory)
 void StepTables::writeStep(int step, const Data& data, const VectorX& q, const VectorX& qd,
                            const VectorX& qdd, const DynamicsReport& dynamics)
 {
-  for (auto& b : buffers_) b.clear();
   formatJoints(step, q, qd, qdd);
   formatPoints(step, data);
   formatLinks(step, data);
   formatReactions(step, data);
   formatSolver(step, data, dynamics);
-  // The step is complete: now it goes to every table.
-  for (std::size_t t = 0; t < files_.size(); ++t) {
-    std::FILE* f = files_[t].get();
-    if (!f) continue;
-    const Buffer& b = buffers_[t];
-    if (std::fwrite(b.data(), 1, b.size(), f) != b.size() || std::fflush(f) != 0)
-      throw InputError(paths_[t] + ": cannot write");
+  // The step is complete: the buffers hold whole steps only. A table's buffer goes to its file
+  // once it holds a block, so a failed step or an exception leaves the steps before it and nothing
+  // half (close() writes the rest).
+  for (std::size_t t = 0; t < files_.size(); ++t)
+    if (buffers_[t].size() >= kBlockBytes) flush(t);
+}
+
+void StepTables::flush(std::size_t t)
+{
+  std::FILE* f = files_[t].get();
+  Buffer& b = buffers_[t];
+  if (f && b.size() > 0 && std::fwrite(b.data(), 1, b.size(), f) != b.size()) {
+    b.clear();
+    throw InputError(paths_[t] + ": cannot write");
   }
+  b.clear();
 }
 
 void StepTables::close()
 {
-  for (auto& f : files_) f.reset();
+  std::string failed;
+  for (std::size_t t = 0; t < files_.size(); ++t) {
+    if (!files_[t]) continue;
+    try {
+      flush(t);
+    } catch (const InputError&) {
+      failed = paths_[t];
+    }
+    if (std::fclose(files_[t].release()) != 0 && failed.empty()) failed = paths_[t];
+  }
+  if (!failed.empty()) throw InputError(failed + ": cannot write");
 }
 
 std::size_t StepTables::capacity() const

@@ -1,8 +1,8 @@
 #pragma once
 // The step tables of DESIGN.md section 4 (CSV, one row per step and entity, numbers in shortest
 // round-trip form). The rows of a step are formatted into buffers sized up front (they grow only by
-// doubling), then written to every table at once, so that a run that stops keeps the complete
-// steps before it and nothing half.
+// doubling); the buffers hold whole steps and go to their files in blocks, so that a run that
+// stops keeps the complete steps before it and nothing half.
 
 #include <mixedloop/data.hpp>
 #include <mixedloop/dynamics.hpp>
@@ -65,7 +65,8 @@ class StepTables {
   void writeStep(int step, const Data& data, const VectorX& q, const VectorX& qd,
                  const VectorX& qdd, const DynamicsReport& dynamics = {});
 
-  /// Flushes and closes the files (also done by the destructor).
+  /// Writes what the buffers hold and closes the files (also done by the destructor). Throws
+  /// InputError if a file cannot be written.
   void close();
 
   /// The number of bytes the buffers can hold without growing (for the no-allocation test).
@@ -102,6 +103,10 @@ class StepTables {
     void operator()(std::FILE* f) const { std::fclose(f); }
   };
 
+  /// A table's rows are written to its file in blocks of at least this many bytes.
+  static constexpr std::size_t kBlockBytes = std::size_t(1) << 17;
+  /// Writes buffer t to its file and empties it.
+  void flush(std::size_t t);
   void formatJoints(int step, const VectorX& q, const VectorX& qd, const VectorX& qdd);
   void formatPoints(int step, const Data& data);
   void formatLinks(int step, const Data& data);
