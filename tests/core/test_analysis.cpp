@@ -2,19 +2,16 @@
 // nothing after a warm-up step, neither through operator new nor through Eigen's allocator; a
 // failed closure leaves the rates alone.
 //
-// This translation unit replaces the global operator new / delete with counting versions, and
-// turns on EIGEN_RUNTIME_NO_MALLOC with an eigen_assert that records instead of aborting (the
+// This translation unit includes the counting operator new / delete (support/alloc_counter.hpp),
+// and turns on EIGEN_RUNTIME_NO_MALLOC with an eigen_assert that records instead of aborting (the
 // default eigen_assert is compiled out under NDEBUG, which would make the Eigen check a no-op in
-// a Release build). Both must come before the first Eigen include.
+// a Release build). The Eigen setup must come before the first Eigen include.
 
-#include <algorithm>
+#include "support/alloc_counter.hpp"
+
 #include <atomic>
-#include <cstdlib>
-#include <new>
 
 namespace alloc_test {
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
 std::atomic<long> eigen_failures{0};
 const char* eigen_last = nullptr;
 inline void eigenAssertFailed(const char* what)
@@ -22,53 +19,10 @@ inline void eigenAssertFailed(const char* what)
   ++eigen_failures;
   eigen_last = what;
 }
-void* allocate(std::size_t n)
-{
-  if (counting) ++allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* allocateAligned(std::size_t n, std::align_val_t al)
-{
-  if (counting) ++allocations;
-  void* p = nullptr;
-  const std::size_t a = std::max(sizeof(void*), static_cast<std::size_t>(al));
-  if (posix_memalign(&p, a, n ? n : 1) == 0) return p;
-  throw std::bad_alloc();
-}
 }  // namespace alloc_test
 
 #define EIGEN_RUNTIME_NO_MALLOC
 #define eigen_assert(x) ((x) ? (void)0 : ::alloc_test::eigenAssertFailed(#x))
-
-void* operator new(std::size_t n) { return alloc_test::allocate(n); }
-void* operator new[](std::size_t n) { return alloc_test::allocate(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept
-{
-  try {
-    return alloc_test::allocate(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept
-{
-  try {
-    return alloc_test::allocate(n);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new(std::size_t n, std::align_val_t a) { return alloc_test::allocateAligned(n, a); }
-void* operator new[](std::size_t n, std::align_val_t a) { return alloc_test::allocateAligned(n, a); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 #include "support/common.hpp"
 #include "support/compare.hpp"
@@ -98,17 +52,17 @@ AllocationCount countSteps(const ModelTpl<S>& m, DataTpl<S>& data,
   status.assign(static_cast<std::size_t>(last - first + 1), SolveStatus::Ok);
   setDrivenState(motion, first, q, qd, qdd);
   status[0] = analyzeKinematics(m, data, q, qd, qdd).status;  // warm-up
-  alloc_test::allocations = 0;
+  alloc::count = 0;
   alloc_test::eigen_failures = 0;
-  alloc_test::counting = true;
+  alloc::counting = true;
   Eigen::internal::set_is_malloc_allowed(false);
   for (int k = first + 1; k <= last; ++k) {
     setDrivenState(motion, k, q, qd, qdd);
     status[static_cast<std::size_t>(k - first)] = analyzeKinematics(m, data, q, qd, qdd).status;
   }
   Eigen::internal::set_is_malloc_allowed(true);
-  alloc_test::counting = false;
-  return {alloc_test::allocations.load(), alloc_test::eigen_failures.load(), alloc_test::eigen_last};
+  alloc::counting = false;
+  return {alloc::count.load(), alloc_test::eigen_failures.load(), alloc_test::eigen_last};
 }
 
 }  // namespace
@@ -117,9 +71,9 @@ TEST_CASE("the counters see allocations", "[analysis][allocation]")
 {
   // The instruments themselves: a std::vector counts as one new; an Eigen dynamic matrix goes
   // to std::malloc (not to operator new, hence the second instrument) and trips the Eigen check.
-  alloc_test::allocations = 0;
+  alloc::count = 0;
   alloc_test::eigen_failures = 0;
-  alloc_test::counting = true;
+  alloc::counting = true;
   {
     std::vector<int> v(10);
     (void)v;
@@ -130,22 +84,22 @@ TEST_CASE("the counters see allocations", "[analysis][allocation]")
     (void)big;
   }
   Eigen::internal::set_is_malloc_allowed(true);
-  alloc_test::counting = false;
-  CHECK(alloc_test::allocations == 1);
+  alloc::counting = false;
+  CHECK(alloc::count == 1);
   CHECK(alloc_test::eigen_failures >= 1);
   // And constructing a Data (what the per-step loop must not do) is seen by both.
   const ThesisRobot<double> r = thesisRobot<double>();
-  alloc_test::allocations = 0;
+  alloc::count = 0;
   alloc_test::eigen_failures = 0;
-  alloc_test::counting = true;
+  alloc::counting = true;
   Eigen::internal::set_is_malloc_allowed(false);
   {
     Data d(r.model);
     (void)d;
   }
   Eigen::internal::set_is_malloc_allowed(true);
-  alloc_test::counting = false;
-  CHECK(alloc_test::allocations > 0);
+  alloc::counting = false;
+  CHECK(alloc::count > 0);
   CHECK(alloc_test::eigen_failures > 0);
 }
 

@@ -1,58 +1,28 @@
 // computeDynamics allocates nothing per step: every workspace is sized in Data's constructor.
 // Counted two ways, in this translation unit of its own: a replaced global operator new (every
-// form), and Eigen's EIGEN_RUNTIME_NO_MALLOC check, whose eigen_assert is routed to a counter so
-// that it also works with NDEBUG (Release). Only header templates of the library are used here, so
-// the Eigen code that runs is compiled with these definitions.
+// form, support/alloc_counter.hpp), and Eigen's EIGEN_RUNTIME_NO_MALLOC check, whose eigen_assert
+// is routed to a counter so that it also works with NDEBUG (Release). Only header templates of the
+// library are used here, so the Eigen code that runs is compiled with these definitions.
 
 #define EIGEN_RUNTIME_NO_MALLOC
+#include "support/alloc_counter.hpp"
+
 #include <atomic>
-#include <cstdlib>
-#include <new>
+#include <cstdint>
 
 namespace {
-std::atomic<long> g_new_calls{0};
 std::atomic<long> g_eigen_asserts{0};
-std::atomic<bool> g_counting{false};
 }  // namespace
 
 void noteEigenAssert() { ++g_eigen_asserts; }
 #define eigen_assert(x) ((x) ? static_cast<void>(0) : noteEigenAssert())
-
-void* operator new(std::size_t n)
-{
-  if (g_counting) ++g_new_calls;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept
-{
-  if (g_counting) ++g_new_calls;
-  return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
-void* operator new(std::size_t n, std::align_val_t a)
-{
-  if (g_counting) ++g_new_calls;
-  const std::size_t al = static_cast<std::size_t>(a);
-  if (void* p = std::aligned_alloc(al, (n + al - 1) / al * al)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 #include "catch.hpp"
 #include "support/dynamics_models.hpp"
 
 using namespace mixedloop;
 using namespace mixedloop::test::dyn;
+namespace alloc = mixedloop::test::alloc;
 
 namespace {
 
@@ -69,14 +39,14 @@ Counts countSteps(const Robot& r, const Run& run)
   Counts c;
   for (int step = 1; step <= run.steps; ++step) {
     REQUIRE(runKinematics(r, run, step, data, q, qd, qdd));
-    const long n0 = g_new_calls, e0 = g_eigen_asserts;
-    g_counting = true;
+    const long n0 = alloc::count, e0 = g_eigen_asserts;
+    alloc::counting = true;
     Eigen::internal::set_is_malloc_allowed(false);
     const DynamicsReport rep = computeDynamics(r.model, data, qd);
     Eigen::internal::set_is_malloc_allowed(true);
-    g_counting = false;
+    alloc::counting = false;
     if (step > 1) {
-      c.news += g_new_calls - n0;
+      c.news += alloc::count - n0;
       c.eigen += g_eigen_asserts - e0;
     }
     REQUIRE(rep.wrench_imbalance < 1e-9);
@@ -88,8 +58,8 @@ Counts countSteps(const Robot& r, const Run& run)
 
 TEST_CASE("The counters see an allocation (the test can fail)")
 {
-  const long n0 = g_new_calls, e0 = g_eigen_asserts;
-  g_counting = true;
+  const long n0 = alloc::count, e0 = g_eigen_asserts;
+  alloc::counting = true;
   Eigen::internal::set_is_malloc_allowed(false);
   {
     VectorX v(17);  // Eigen heap storage
@@ -98,9 +68,37 @@ TEST_CASE("The counters see an allocation (the test can fail)")
     ::operator delete(p);
   }
   Eigen::internal::set_is_malloc_allowed(true);
-  g_counting = false;
-  CHECK(g_new_calls - n0 == 1);
+  alloc::counting = false;
+  CHECK(alloc::count - n0 == 1);
   CHECK(g_eigen_asserts - e0 >= 1);
+}
+
+TEST_CASE("Every form of operator new is counted")
+{
+  const std::align_val_t al{64};
+  const long n0 = alloc::count;
+  alloc::counting = true;
+  {
+    void* volatile p[8] = {::operator new(8),
+                           ::operator new[](8),
+                           ::operator new(8, std::nothrow),
+                           ::operator new[](8, std::nothrow),
+                           ::operator new(8, al),
+                           ::operator new[](8, al),
+                           ::operator new(8, al, std::nothrow),
+                           ::operator new[](8, al, std::nothrow)};
+    alloc::counting = false;
+    for (int k = 4; k < 8; ++k) CHECK(reinterpret_cast<std::uintptr_t>(p[k]) % 64 == 0);
+    ::operator delete(p[0], std::size_t{8});
+    ::operator delete[](p[1]);
+    ::operator delete(p[2], std::nothrow);
+    ::operator delete[](p[3], std::nothrow);
+    ::operator delete(p[4], std::size_t{8}, al);
+    ::operator delete[](p[5], al);
+    ::operator delete(p[6], al, std::nothrow);
+    ::operator delete[](p[7], al, std::nothrow);
+  }
+  CHECK(alloc::count - n0 == 8);
 }
 
 TEST_CASE("computeDynamics allocates nothing per step")

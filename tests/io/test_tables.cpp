@@ -1,6 +1,8 @@
 // The step tables: shortest round-trip numbers, CSV quoting, headers and rows, and a step loop
 // (setDrivenState, analyzeKinematics, writeStep) that allocates nothing once warmed up.
 
+#include "support/alloc_counter.hpp"  // the counting operator new of this executable
+
 #include "catch.hpp"
 #include "io/csv_reader.hpp"
 
@@ -8,7 +10,6 @@
 #include <mixedloop/io.hpp>
 #include <mixedloop/tables.hpp>
 
-#include <atomic>
 #include <clocale>
 #include <cmath>
 #include <cstdio>
@@ -16,28 +17,12 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
-#include <new>
 #include <random>
-
-// Counts every allocation of this executable; the step loop must make none.
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t n)
-{
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace mixedloop;
 using mixedloop_test::readCsv;
 using mixedloop_test::toNumber;
+namespace alloc = mixedloop::test::alloc;
 
 namespace {
 
@@ -220,20 +205,24 @@ TEST_CASE("the step loop allocates nothing per step")
   // The same loop as runAnalysis, over many steps.
   const int steps = 40;
   long during = 0;
+  alloc::counting = true;
   for (int step = 1; step <= steps; ++step) {
-    const long before = g_allocations.load();
+    const long before = alloc::count.load();
     setDrivenState(c.motion, step, q, qd, qdd);
     const LoopClosureResult r = analyzeKinematics(m, data, q, qd, qdd, c.solver);
     REQUIRE(r);
     tables.writeStep(step, data, q, qd, qdd);
-    during += g_allocations.load() - before;
+    during += alloc::count.load() - before;
   }
+  alloc::counting = false;
   tables.close();
   CHECK(during == 0);
   {  // the counter does count
-    const long before = g_allocations.load();
+    const long before = alloc::count.load();
+    alloc::counting = true;
     std::vector<double> v(100);
-    CHECK(g_allocations.load() > before);
+    alloc::counting = false;
+    CHECK(alloc::count.load() > before);
   }
   CHECK(tables.capacity() == capacity);  // sized up front: no growth either
   CHECK(readCsv(dir + "/joints.csv").rows.size() == static_cast<std::size_t>(steps * m.nv()));
