@@ -3,8 +3,8 @@
 // per-step functions never allocate.
 
 #include <mixedloop/model.hpp>
+#include <mixedloop/pivoted_qr.hpp>
 
-#include <Eigen/QR>
 #include <Eigen/SVD>
 
 #include <vector>
@@ -47,9 +47,8 @@ template <typename S> struct GroupDataTpl {
   VectorX rhs;     ///< rows
   VectorX x;       ///< unknowns
   VectorX xd;      ///< driven values, scaled
-  VectorX work;    ///< Householder workspace
-  MatrixX R;       ///< unknowns x unknowns: the triangular factor, for its singular values
-  Eigen::ColPivHouseholderQR<MatrixX> qr;
+  MatrixX R;       ///< unknowns x unknowns: workspace of the singular values of the triangular factor
+  detail::PivotedQRTpl<S> qr;
   Eigen::JacobiSVD<MatrixX> svd;
   /// The joints whose placements the group's loop equations read (tree joints from ground to both
   /// ends of each loop, in tree order, then the cut joints): all that a Newton iteration re-places.
@@ -60,11 +59,9 @@ template <typename S> struct GroupDataTpl {
   VectorX last_driven;
   VectorX last_unknown;
   bool warm = false;
-  /// Right singular vectors of J_u for sigma_max and sigma_min from the last step (the starting
-  /// vectors of the iterations of detail::sigmaRatio), and its workspace.
-  VectorX v_max;
-  VectorX v_min;
-  VectorX sv_tmp;
+  /// Right singular vectors of J_u's triangular factor from the last step (where the Jacobi sweeps
+  /// of detail::sigmaRatio start).
+  MatrixX V;
 
   GroupDataTpl(int rows, int nu, int nd)
       : Ju(MatrixX::Zero(rows, nu)),
@@ -72,15 +69,12 @@ template <typename S> struct GroupDataTpl {
         rhs(VectorX::Zero(rows)),
         x(VectorX::Zero(nu)),
         xd(VectorX::Zero(nd)),
-        work(VectorX::Zero(std::max(1, std::max(rows, nu)))),
         R(MatrixX::Zero(nu, nu)),
         qr(rows, nu),
         svd(nu, nu),
         last_driven(VectorX::Zero(nd)),
         last_unknown(VectorX::Zero(nu)),
-        v_max(VectorX::Ones(nu)),
-        v_min(VectorX::Ones(nu)),
-        sv_tmp(VectorX::Zero(nu))
+        V(MatrixX::Identity(nu, nu))
   {
   }
 };
@@ -95,15 +89,13 @@ template <typename S> struct GroupStaticsTpl {
   MatrixX At;   ///< (6 loops) x unknowns: A transposed
   VectorX b;    ///< unknowns
   VectorX w;    ///< 6 loops: the scaled cut-joint wrenches
-  VectorX work;
   std::vector<int> sign;  ///< unknowns x loops, row-major: sign of the unknown's joint in the loop
-  Eigen::ColPivHouseholderQR<MatrixX> qr;
+  detail::PivotedQRTpl<S> qr;
 
   GroupStaticsTpl(int nu, int nl)
       : At(MatrixX::Zero(6 * nl, nu)),
         b(VectorX::Zero(nu)),
         w(VectorX::Zero(6 * nl)),
-        work(VectorX::Zero(std::max(1, 6 * nl))),
         sign(static_cast<std::size_t>(nu * nl), 0),
         qr(6 * nl, nu)
   {

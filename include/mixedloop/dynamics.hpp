@@ -105,25 +105,6 @@ template <typename S> Vector6Tpl<S> shiftMoment(const Vector6Tpl<S>& w0, const V
   return out;
 }
 
-/// Minimum-norm solution of A x = b from a ColPivHouseholderQR of A^T, without allocating:
-/// A^T P = Q R, so R^T (Q^T x) = P^T b; x = Q [R^-T P^T b; 0].
-template <typename QR, typename B, typename X, typename W>
-void minNormSolveInPlace(const QR& qr, const B& b, X& x, W& work)
-{
-  (void)work;
-  const auto& m = qr.matrixQR();
-  const Eigen::Index rank = qr.rank();
-  const auto& perm = qr.colsPermutation().indices();
-  x.setZero();
-  // R^T y = P^T b by forward substitution, then x = H_0 ... H_{rank-1} (y, 0).
-  for (Eigen::Index i = 0; i < rank; ++i) {
-    auto v = b.coeff(perm.coeff(i));
-    for (Eigen::Index j = 0; j < i; ++j) v -= m.coeff(j, i) * x.coeff(j);
-    x.coeffRef(i) = v / m.coeff(i, i);
-  }
-  for (Eigen::Index i = rank - 1; i >= 0; --i) applyReflector(m, i, qr.hCoeffs().coeff(i), x);
-}
-
 }  // namespace detail
 
 /// Inverse dynamics of one step. Needs analyzeKinematics of the same step (placements, twists, link
@@ -185,7 +166,7 @@ DynamicsReportTpl<S> computeDynamics(const ModelTpl<S>& model, DataTpl<S>& data,
     }
     if (st.At.cols() > 0) {
       st.qr.compute(st.At);
-      detail::minNormSolveInPlace(st.qr, st.b, st.w, st.work);
+      detail::minNormSolveInPlace(st.qr, st.b, st.w);
     } else {
       st.w.setZero();
     }

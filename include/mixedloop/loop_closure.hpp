@@ -13,6 +13,8 @@
 
 #include <mixedloop/kinematics.hpp>
 
+#include <Eigen/QR>
+
 #include <cassert>
 #include <limits>
 
@@ -40,42 +42,6 @@ using SolverSettings = SolverSettingsTpl<double>;
 using LoopClosureResult = LoopClosureResultTpl<double>;
 
 namespace detail {
-
-/// c <- H c for the Householder reflector H = I - tau v v^T, v = (1, m(i+1.., i)), acting on
-/// entries i.. of c. Written out: Eigen's applyHouseholderOnTheLeft on dynamic blocks costs more
-/// than the arithmetic at the sizes of a loop. (The loop solves keep Eigen's: in float, near a dead
-/// point, the closed-form tests see the difference of rounding.)
-template <typename M, typename C>
-inline void applyReflector(const M& m, Eigen::Index i, typename M::Scalar tau, C& c)
-{
-  using S = typename M::Scalar;
-  if (tau == S(0)) return;
-  const Eigen::Index rows = m.rows();
-  S dot = c.coeff(i);
-  for (Eigen::Index r = i + 1; r < rows; ++r) dot += m.coeff(r, i) * c.coeff(r);
-  dot *= tau;
-  c.coeffRef(i) -= dot;
-  for (Eigen::Index r = i + 1; r < rows; ++r) c.coeffRef(r) -= m.coeff(r, i) * dot;
-}
-
-/// Least-squares solve with a computed ColPivHouseholderQR, in place, without allocating:
-/// `c` (rows) is overwritten, `x` (cols) receives the basic solution over the numerical rank.
-template <typename QR, typename C, typename X, typename W>
-void qrSolveInPlace(const QR& qr, C& c, X& x, W& work)
-{
-  const auto& m = qr.matrixQR();
-  const Eigen::Index rows = m.rows();
-  const Eigen::Index rank = qr.rank();
-  for (Eigen::Index i = 0; i < rank; ++i) {
-    auto tail = c.tail(rows - i);
-    tail.applyHouseholderOnTheLeft(m.col(i).tail(rows - i - 1), qr.hCoeffs().coeff(i),
-                                   work.data());
-  }
-  m.topLeftCorner(rank, rank).template triangularView<Eigen::Upper>().solveInPlace(c.head(rank));
-  x.setZero();
-  const auto& perm = qr.colsPermutation().indices();
-  for (Eigen::Index i = 0; i < rank; ++i) x.coeffRef(perm.coeff(i)) = c.coeff(i);
-}
 
 /// Residual of one loop into rows [6 li, 6 li + 6) of g.rhs (scaled); returns its unscaled norm.
 template <typename S>
@@ -150,75 +116,86 @@ template <typename S> S sigmaRatioSvd(GroupDataTpl<S>& g)
   return sv.coeff(n - 1) / smax;
 }
 
-/// sigma_min / sigma_max of the factorized J_u, from its triangular factor R: power iteration on
-/// R^T R for sigma_max and inverse iteration (two triangular solves) for sigma_min, each started
-/// from the last step's singular vector, so that a step or two usually suffice; iterated until
-/// both estimates change by less than 1e-13 relative (then they agree with the SVD to about that),
-/// else, and for a singular or non-square R, the SVD of R (the dead-point test sees the same
-/// value either way).
+/// sigma_min / sigma_max of the factorized J_u, from its triangular factor R (J_u P = Q R has the
+/// singular values of R): one-sided Jacobi (Hestenes) on W = R V, V the last step's right singular
+/// vectors (re-orthonormalized), so that W's columns start nearly orthogonal and a sweep or two
+/// make them orthogonal to working precision; the singular values are then the column norms, to
+/// about machine precision relative even when small. A non-finite R gives NaN; the SVD of R is
+/// the fallback if the sweeps do not settle.
 template <typename S> S sigmaRatio(GroupDataTpl<S>& g)
 {
   const Eigen::Index n = g.R.rows();
   if (n == 0) return S(1);
   const auto& m = g.qr.matrixQR();
-  if (m.rows() < n) return sigmaRatioSvd(g);
-  for (Eigen::Index i = 0; i < n; ++i)
-    if (!(m.coeff(i, i) != S(0))) return sigmaRatioSvd(g);
-  // Written out on the upper triangle of matrixQR: Eigen's triangular products and solves on
-  // dynamic blocks cost several times the arithmetic at these sizes.
-  auto& t = g.sv_tmp;
-  const auto rTimes = [&](const VectorXTpl<S>& v) {  // t = R v, returns |t|
-    S sq = S(0);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      S acc = S(0);
-      for (Eigen::Index j = i; j < n; ++j) acc += m.coeff(i, j) * v.coeff(j);
-      t.coeffRef(i) = acc;
-      sq += acc * acc;
+  const Eigen::Index rows = std::min(m.rows(), n);
+  auto& v = g.V;
+  auto& w = g.R;
+  // V <- orthonormal columns again (modified Gram-Schmidt; V drifts by rounding over the steps).
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < j; ++i) {
+      S d = S(0);
+      for (Eigen::Index r = 0; r < n; ++r) d += v.coeff(r, i) * v.coeff(r, j);
+      for (Eigen::Index r = 0; r < n; ++r) v.coeffRef(r, j) -= d * v.coeff(r, i);
     }
-    return std::sqrt(sq);
-  };
-  const S rel = S(1e-13);
-  S smax = S(0), smin = S(0);
-  for (int k = 0; k < 40; ++k) {
-    // sigma_max: estimate |R v|, then v <- R^T R v / |.|.
-    const S smax_new = rTimes(g.v_max);
-    S nmax = S(0);
+    S nrm = S(0);
+    for (Eigen::Index r = 0; r < n; ++r) nrm += v.coeff(r, j) * v.coeff(r, j);
+    nrm = std::sqrt(nrm);
+    if (!(nrm > S(1e-3))) {  // lost (a degenerate last step): start this column afresh
+      v.setIdentity();
+      j = -1;
+      continue;
+    }
+    for (Eigen::Index r = 0; r < n; ++r) v.coeffRef(r, j) /= nrm;
+  }
+  // W = R V, R the upper trapezoid of matrixQR (zero rows below it when J_u has fewer rows).
+  for (Eigen::Index r = 0; r < n; ++r)
     for (Eigen::Index j = 0; j < n; ++j) {
       S acc = S(0);
-      for (Eigen::Index i = 0; i <= j; ++i) acc += m.coeff(i, j) * t.coeff(i);
-      g.v_max.coeffRef(j) = acc;
-      nmax += acc * acc;
+      if (r < rows)
+        for (Eigen::Index k = r; k < n; ++k) acc += m.coeff(r, k) * v.coeff(k, j);
+      w.coeffRef(r, j) = acc;
     }
-    nmax = std::sqrt(nmax);
-    if (!(nmax > S(0))) return sigmaRatioSvd(g);
-    g.v_max /= nmax;
-    // sigma_min: estimate |R v|, then v <- (R^T R)^-1 v / |.| (R^T u = v forward, R w = u back).
-    const S smin_new = rTimes(g.v_min);
-    auto& v = g.v_min;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      S acc = v.coeff(i);
-      for (Eigen::Index j = 0; j < i; ++j) acc -= m.coeff(j, i) * v.coeff(j);
-      v.coeffRef(i) = acc / m.coeff(i, i);
-    }
-    S nmin = S(0);
-    for (Eigen::Index i = n - 1; i >= 0; --i) {
-      S acc = v.coeff(i);
-      for (Eigen::Index j = i + 1; j < n; ++j) acc -= m.coeff(i, j) * v.coeff(j);
-      v.coeffRef(i) = acc / m.coeff(i, i);
-      nmin += v.coeff(i) * v.coeff(i);
-    }
-    nmin = std::sqrt(nmin);
-    if (!(nmin > S(0)) || !(nmin < std::numeric_limits<S>::infinity())) return sigmaRatioSvd(g);
-    v /= nmin;
-    const bool done = k > 0 && std::abs(smax_new - smax) <= rel * smax_new &&
-                      std::abs(smin_new - smin) <= rel * smin_new;
-    smax = smax_new;
-    smin = smin_new;
-    if (done) return smax > S(0) ? smin / smax : S(0);
+  if (!w.allFinite()) return std::numeric_limits<S>::quiet_NaN();
+  const S eps = std::numeric_limits<S>::epsilon();
+  bool settled = false;
+  for (int sweep = 0; sweep < 30 && !settled; ++sweep) {
+    settled = true;
+    for (Eigen::Index p = 0; p + 1 < n; ++p)
+      for (Eigen::Index q = p + 1; q < n; ++q) {
+        S alpha = S(0), beta = S(0), gamma = S(0);
+        for (Eigen::Index r = 0; r < n; ++r) {
+          alpha += w.coeff(r, p) * w.coeff(r, p);
+          beta += w.coeff(r, q) * w.coeff(r, q);
+          gamma += w.coeff(r, p) * w.coeff(r, q);
+        }
+        if (!(std::abs(gamma) > eps * std::sqrt(alpha * beta))) continue;
+        settled = false;
+        const S zeta = (beta - alpha) / (S(2) * gamma);
+        const S t = (zeta >= S(0) ? S(1) : S(-1)) / (std::abs(zeta) + std::sqrt(S(1) + zeta * zeta));
+        const S c = S(1) / std::sqrt(S(1) + t * t);
+        const S s = c * t;
+        for (Eigen::Index r = 0; r < n; ++r) {
+          const S wp = w.coeff(r, p), wq = w.coeff(r, q);
+          w.coeffRef(r, p) = c * wp - s * wq;
+          w.coeffRef(r, q) = s * wp + c * wq;
+          const S vp = v.coeff(r, p), vq = v.coeff(r, q);
+          v.coeffRef(r, p) = c * vp - s * vq;
+          v.coeffRef(r, q) = s * vp + c * vq;
+        }
+      }
   }
-  g.v_max.setOnes();
-  g.v_min.setOnes();
-  return sigmaRatioSvd(g);
+  if (!settled) {
+    v.setIdentity();
+    return sigmaRatioSvd(g);
+  }
+  S smax = S(0), smin = std::numeric_limits<S>::infinity();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    S sq = S(0);
+    for (Eigen::Index r = 0; r < n; ++r) sq += w.coeff(r, j) * w.coeff(r, j);
+    smax = std::max(smax, sq);
+    smin = std::min(smin, sq);
+  }
+  return smax > S(0) ? std::sqrt(smin / smax) : S(0);
 }
 
 }  // namespace detail
@@ -256,7 +233,7 @@ bool predictUnknowns(const ModelTpl<S>& model, const LoopGroup& mg, GroupDataTpl
   }
   if (!moved) return false;
   g.rhs.noalias() = -g.Jd * g.xd;
-  qrSolveInPlace(g.qr, g.rhs, g.x, g.work);
+  qrSolveInPlace(g.qr, g.rhs, g.x);
   // A large predicted change (near a dead point, or a big jump of the driven values) is left to
   // Newton from the last solution, as without a predictor.
   if (!(g.x.cwiseAbs().maxCoeff() <= S(0.1))) return false;
@@ -323,7 +300,7 @@ template <typename S, typename VecQ>
       }
       if (converged || it >= settings.max_iterations) break;
       g.rhs = -g.rhs;
-      detail::qrSolveInPlace(g.qr, g.rhs, g.x, g.work);
+      detail::qrSolveInPlace(g.qr, g.rhs, g.x);
       for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
         const int var = mg.unknowns[ui];
         S dq = g.x.coeff(static_cast<Eigen::Index>(ui));
@@ -388,7 +365,7 @@ void solveLoopVelocity(const ModelTpl<S>& model, DataTpl<S>& data, Eigen::Matrix
       g.xd.coeffRef(static_cast<Eigen::Index>(di)) = x;
     }
     g.rhs.noalias() = -g.Jd * g.xd;
-    detail::qrSolveInPlace(g.qr, g.rhs, g.x, g.work);
+    detail::qrSolveInPlace(g.qr, g.rhs, g.x);
     for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
       const int var = mg.unknowns[ui];
       S x = g.x.coeff(static_cast<Eigen::Index>(ui));
@@ -431,7 +408,7 @@ void solveLoopAcceleration(const ModelTpl<S>& model, DataTpl<S>& data,
       bk.template head<3>() /= g.scale;
       g.rhs.template segment<6>(6 * static_cast<Eigen::Index>(li)) -= bk;
     }
-    detail::qrSolveInPlace(g.qr, g.rhs, g.x, g.work);
+    detail::qrSolveInPlace(g.qr, g.rhs, g.x);
     for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
       const int var = mg.unknowns[ui];
       S x = g.x.coeff(static_cast<Eigen::Index>(ui));

@@ -8,6 +8,7 @@
 #include <mixedloop/io.hpp>
 #include <mixedloop/kinematics.hpp>
 #include <mixedloop/loop_closure.hpp>
+#include <mixedloop/pivoted_qr.hpp>
 #include <mixedloop/model.hpp>
 #include <mixedloop/model_builder.hpp>
 #include <mixedloop/motion.hpp>
