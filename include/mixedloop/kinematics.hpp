@@ -37,40 +37,84 @@ inline void composeInto(const TransformTpl<S>& a, const TransformTpl<S>& b, Tran
 
 /// Places tree or cut joint `ji` from its parent's placement: data.oMj[ji] = oMi[parent] * pre *
 /// Motion(q), and the base-frame axes of its variables. Motion = Rz(theta) Tz(s) acts on the
-/// columns: it turns columns x, y and moves the origin along z.
+/// columns: it turns columns x, y and moves the origin along z. A pre of the form Rz Tz
+/// (JointShapeTpl::pre_z) folds into it, so that the product with pre is not formed.
 template <typename S, typename VecQ>
 inline void placeJoint(const ModelTpl<S>& model, DataTpl<S>& data, const Eigen::MatrixBase<VecQ>& q,
                        int ji)
 {
   const auto& j = model.joints[static_cast<std::size_t>(ji)];
+  const auto& sh = j.shape;
   TransformTpl<S>& f = data.oMj[static_cast<std::size_t>(ji)];
-  composeInto(data.oMi[static_cast<std::size_t>(j.parent)], j.pre, f);
   auto& F = f.matrix();
-  if (j.var_theta >= 0) {
-    const S t = q[j.var_theta];
-    const S c = std::cos(t), s = std::sin(t);
+  if (sh.pre_z) {
+    const auto& P = data.oMi[static_cast<std::size_t>(j.parent)].matrix();
+    S c = sh.pre_cos, s = sh.pre_sin;
+    if (j.var_theta >= 0) {
+      const S t = q[j.var_theta] + sh.pre_angle;
+      c = std::cos(t);
+      s = std::sin(t);
+    }
+    const S d = sh.pre_d + (j.var_s >= 0 ? S(q[j.var_s]) : S(0));
     for (int r = 0; r < 3; ++r) {
-      const S x = F(r, 0), y = F(r, 1);
+      const S x = P(r, 0), y = P(r, 1), z = P(r, 2);
       F(r, 0) = c * x + s * y;
       F(r, 1) = c * y - s * x;
+      F(r, 2) = z;
+      F(r, 3) = P(r, 3) + d * z;
     }
+    F.row(3) << S(0), S(0), S(0), S(1);
+  } else {
+    composeInto(data.oMi[static_cast<std::size_t>(j.parent)], j.pre, f);
+    if (j.var_theta >= 0) {
+      const S t = q[j.var_theta];
+      const S c = std::cos(t), s = std::sin(t);
+      for (int r = 0; r < 3; ++r) {
+        const S x = F(r, 0), y = F(r, 1);
+        F(r, 0) = c * x + s * y;
+        F(r, 1) = c * y - s * x;
+      }
+    }
+    if (j.var_s >= 0) {
+      const S d = q[j.var_s];
+      for (int r = 0; r < 3; ++r) F(r, 3) += d * F(r, 2);
+    }
+  }
+  // The axes through the joint origin (after the slide, for a cylindrical joint).
+  const Vector3Tpl<S> z = F.template block<3, 1>(0, 2);
+  if (j.var_theta >= 0) {
     auto& xi = data.axis[static_cast<std::size_t>(j.var_theta)];
-    const Vector3Tpl<S> z = F.template block<3, 1>(0, 2);
     xi.template head<3>() = F.template block<3, 1>(0, 3).cross(z);
     xi.template tail<3>() = z;
   }
   if (j.var_s >= 0) {
-    const S d = q[j.var_s];
-    for (int r = 0; r < 3; ++r) F(r, 3) += d * F(r, 2);
     auto& xi = data.axis[static_cast<std::size_t>(j.var_s)];
-    xi.template head<3>() = F.template block<3, 1>(0, 2);
+    xi.template head<3>() = z;
     xi.template tail<3>().setZero();
-    if (j.var_theta >= 0) {
-      // The angle's axis passes through the joint origin, which the slide has moved.
-      auto& xt = data.axis[static_cast<std::size_t>(j.var_theta)];
-      xt.template head<3>() = F.template block<3, 1>(0, 3).cross(F.template block<3, 1>(0, 2));
-    }
   }
+}
+
+/// out = f * post: with a post of the form Tx(a) Rx(alpha) (JointShapeTpl::post_x), two columns
+/// turn and the origin moves along x; otherwise the full product.
+template <typename S>
+inline void applyPost(const JointShapeTpl<S>& sh, const TransformTpl<S>& f, const TransformTpl<S>& post,
+                      TransformTpl<S>& out)
+{
+  if (!sh.post_x) {
+    composeInto(f, post, out);
+    return;
+  }
+  const auto& F = f.matrix();
+  auto& O = out.matrix();
+  const S c = sh.post_cos, s = sh.post_sin, a = sh.post_a;
+  for (int r = 0; r < 3; ++r) {
+    const S x = F(r, 0), y = F(r, 1), z = F(r, 2);
+    O(r, 0) = x;
+    O(r, 1) = c * y + s * z;
+    O(r, 2) = c * z - s * y;
+    O(r, 3) = F(r, 3) + a * x;
+  }
+  O.row(3) << S(0), S(0), S(0), S(1);
 }
 
 /// Places tree joint `ji` and its child link.
@@ -80,7 +124,7 @@ inline void placeTreeJoint(const ModelTpl<S>& model, DataTpl<S>& data,
 {
   placeJoint(model, data, q, ji);
   const auto& j = model.joints[static_cast<std::size_t>(ji)];
-  composeInto(data.oMj[static_cast<std::size_t>(ji)], j.post, data.oMi[static_cast<std::size_t>(j.child)]);
+  applyPost(j.shape, data.oMj[static_cast<std::size_t>(ji)], j.post, data.oMi[static_cast<std::size_t>(j.child)]);
 }
 
 }  // namespace detail

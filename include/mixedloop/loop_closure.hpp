@@ -49,8 +49,9 @@ S loopResidual(const ModelTpl<S>& model, const DataTpl<S>& data, const LoopTpl<S
                GroupDataTpl<S>& g, int li)
 {
   const auto& cut = model.joints[static_cast<std::size_t>(loop.cut_joint)];
-  const TransformTpl<S> e = data.oMi[static_cast<std::size_t>(loop.child_link)].inverse() *
-                            data.oMj[static_cast<std::size_t>(loop.cut_joint)] * cut.post;
+  TransformTpl<S> closing;  // 0_T_k as the cut joint places it
+  applyPost(cut.shape, data.oMj[static_cast<std::size_t>(loop.cut_joint)], cut.post, closing);
+  const TransformTpl<S> e = data.oMi[static_cast<std::size_t>(loop.child_link)].inverse() * closing;
   const Vector3Tpl<S> t = e.translation();
   const Vector3Tpl<S> w = spatial::logSO3<S>(e.linear());
   g.rhs.template segment<3>(6 * li) = t / g.scale;

@@ -7,6 +7,8 @@
 #include <mixedloop/spatial.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -53,6 +55,42 @@ template <typename S> struct LinkTpl {
   }
 };
 
+/// The shapes of a joint's pre and post that the placements take short cuts for (found by
+/// ModelBuilderTpl::build from the exact entries): pre = Rz(pre_angle) Tz(pre_d), as the
+/// Denavit-Hartenberg form and a URDF joint along its parent's z give, folds into Motion(q);
+/// post = Tx(post_a) Rx(alpha) (Denavit-Hartenberg) turns two columns instead of a full product.
+template <typename S> struct JointShapeTpl {
+  bool pre_z = false;
+  S pre_angle = S(0), pre_cos = S(1), pre_sin = S(0), pre_d = S(0);
+  bool post_x = false;
+  S post_cos = S(1), post_sin = S(0), post_a = S(0);
+
+  /// The shape of (pre, post); entries must be exactly 0 or 1 where the short cut assumes it.
+  static JointShapeTpl of(const TransformTpl<S>& pre, const TransformTpl<S>& post)
+  {
+    JointShapeTpl sh;
+    const auto& a = pre.matrix();
+    if (a(0, 2) == S(0) && a(1, 2) == S(0) && a(2, 0) == S(0) && a(2, 1) == S(0) && a(2, 2) == S(1) &&
+        a(0, 3) == S(0) && a(1, 3) == S(0) && a(0, 0) == a(1, 1) && a(0, 1) == -a(1, 0) &&
+        std::abs(a(0, 0) * a(0, 0) + a(1, 0) * a(1, 0) - S(1)) <= S(4) * std::numeric_limits<S>::epsilon()) {
+      sh.pre_z = true;
+      sh.pre_cos = a(0, 0);
+      sh.pre_sin = a(1, 0);
+      sh.pre_angle = std::atan2(a(1, 0), a(0, 0));
+      sh.pre_d = a(2, 3);
+    }
+    const auto& b = post.matrix();
+    if (b(0, 0) == S(1) && b(1, 0) == S(0) && b(2, 0) == S(0) && b(0, 1) == S(0) && b(0, 2) == S(0) &&
+        b(1, 3) == S(0) && b(2, 3) == S(0) && b(1, 1) == b(2, 2) && b(1, 2) == -b(2, 1)) {
+      sh.post_x = true;
+      sh.post_cos = b(1, 1);
+      sh.post_sin = b(2, 1);
+      sh.post_a = b(0, 3);
+    }
+    return sh;
+  }
+};
+
 /// One joint: parent_T_child = pre * Motion(q) * post, Motion about / along local z.
 template <typename S> struct JointTpl {
   std::string name;
@@ -66,6 +104,7 @@ template <typename S> struct JointTpl {
   bool driven = false;
   bool cut = false;  ///< not on the spanning tree: closes loop `loop`
   int loop = -1;
+  JointShapeTpl<S> shape;  ///< set by ModelBuilderTpl::build from pre and post
 
   int nq() const { return (var_theta >= 0 ? 1 : 0) + (var_s >= 0 ? 1 : 0); }
 
@@ -83,6 +122,7 @@ template <typename S> struct JointTpl {
     j.driven = driven;
     j.cut = cut;
     j.loop = loop;
+    j.shape = JointShapeTpl<T>::of(j.pre, j.post);
     return j;
   }
 };

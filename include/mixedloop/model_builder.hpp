@@ -170,6 +170,7 @@ template <typename S> class ModelBuilderTpl {
     buildLoops(m);
     classify(m);
     buildGroups(m);
+    for (auto& j : m.joints) j.shape = JointShapeTpl<S>::of(j.pre, j.post);
     return m;
   }
 

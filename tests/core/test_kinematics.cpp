@@ -50,6 +50,46 @@ TEST_CASE("placements of a DH chain are the products of the thesis's A matrices"
   CHECK((data.axis[static_cast<std::size_t>(j11.var_theta)] - xi).norm() < 1e-13);
 }
 
+TEST_CASE("the short cuts for DH-shaped pre and post give the full products", "[kinematics]")
+{
+  // Every DH joint kind with non-zero offsets and twists, then a joint by origin/axis.
+  ModelBuilder b;
+  for (const char* n : {"l1", "l2", "l3", "l4", "l5"}) b.addLink(n);
+  addDh(b, "r", JointType::Revolute, "ground", "l1", 0.7, 0.4, 0.2, 0.3);
+  addDh(b, "c", JointType::Cylindrical, "l1", "l2", 0.5, -1.1, 2.9, -0.6);
+  addDh(b, "p", JointType::Prismatic, "l2", "l3", -0.3, 0.8, -2.2, 0.15);
+  addDh(b, "f", JointType::Fixed, "l3", "l4", 1.2, 2.5, 0.9, 0.4);
+  addOriginAxis(b, "o", JointType::Revolute, "l4", "l5", xyzRpy<double>({0.1, 0.2, 0.3}, {0.3, -0.2, 0.1}),
+                Vector3(0.2, 0.5, 0.8));
+  for (const char* n : {"r", "c", "p", "o"}) b.setDriven(n);
+  const Model m = b.build();
+  for (const char* n : {"r", "c", "p", "f"}) {
+    const auto& j = m.joints[static_cast<std::size_t>(m.findJoint(n))];
+    INFO("joint " << n);
+    CHECK(j.shape.pre_z);
+    CHECK(j.shape.post_x);
+  }
+  CHECK_FALSE(m.joints[static_cast<std::size_t>(m.findJoint("o"))].shape.pre_z);
+  Model general = m;  // the same joints without the short cuts
+  for (auto& j : general.joints) j.shape = JointShapeTpl<double>{};
+  Data fast(m), full(general);
+  VectorX q(m.nv());
+  for (int v = 0; v < m.nv(); ++v) q[v] = 0.4 - 0.37 * v;
+  updatePlacements(m, fast, q);
+  updatePlacements(general, full, q);
+  for (int l = 0; l < m.nlinks(); ++l)
+    CHECK((fast.oMi[static_cast<std::size_t>(l)].matrix() - full.oMi[static_cast<std::size_t>(l)].matrix())
+              .cwiseAbs().maxCoeff() < 1e-14);
+  for (int j = 0; j < m.njoints(); ++j)
+    CHECK((fast.oMj[static_cast<std::size_t>(j)].matrix() - full.oMj[static_cast<std::size_t>(j)].matrix())
+              .cwiseAbs().maxCoeff() < 1e-14);
+  for (int v = 0; v < m.nv(); ++v)
+    CHECK((fast.axis[static_cast<std::size_t>(v)] - full.axis[static_cast<std::size_t>(v)]).norm() < 1e-14);
+  // The shapes survive a cast.
+  const ModelTpl<float> mf = m.cast<float>();
+  CHECK(mf.joints[static_cast<std::size_t>(m.findJoint("c"))].shape.pre_z);
+}
+
 TEST_CASE("cylindrical and prismatic joints by DH and by origin/axis move as documented", "[kinematics]")
 {
   // DH cylindrical: A = Rz(theta0 + theta) Tz(s0 + s) Tx(a) Rx(alpha).
