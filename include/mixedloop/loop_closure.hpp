@@ -320,6 +320,27 @@ template <typename S, typename VecQ>
       if (converged || it >= settings.max_iterations) break;
       g.rhs = -g.rhs;
       detail::qrSolveInPlace(g.qr, g.rhs, g.x);
+      // Stagnation: a Newton step (on the Jacobian at this q) of a few units in the last place of
+      // every unknown cannot lower the residual further; it is then at the resolution of q
+      // itself (large unwrapped angles, where eps |q| exceeds the tolerance). That counts as
+      // closed if the residual is within a small multiple of that resolution; otherwise the
+      // iteration goes on to its limit (a loop that cannot close).
+      const S eps = std::numeric_limits<S>::epsilon();
+      bool moves = chord;
+      S resolution = S(1);  // the largest |q| of the loop variables (lengths / L)
+      for (int var : mg.driven)
+        resolution = std::max(resolution, std::abs(q[var]) / (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S ? g.scale : S(1)));
+      for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
+        const int var = mg.unknowns[ui];
+        const S x = std::abs(g.x.coeff(static_cast<Eigen::Index>(ui)));  // scaled, like q / L
+        const S qs = std::abs(q[var]) / (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S ? g.scale : S(1));
+        moves = moves || x > S(8) * eps * std::max(S(1), qs);
+        resolution = std::max(resolution, qs);
+      }
+      if (!moves && scaled > settings.tolerance && scaled <= S(100) * eps * resolution) {
+        converged = true;
+        break;
+      }
       for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
         const int var = mg.unknowns[ui];
         S dq = g.x.coeff(static_cast<Eigen::Index>(ui));
