@@ -47,11 +47,11 @@ void StepTables::Buffer::grow(std::size_t need)
   data_.resize(n);
 }
 
-void StepTables::Buffer::put(const std::string& s)
+void StepTables::Buffer::put(const char* s, std::size_t n)
 {
-  if (size_ + s.size() > data_.size()) grow(size_ + s.size());
-  std::memcpy(data_.data() + size_, s.data(), s.size());
-  size_ += s.size();
+  if (size_ + n > data_.size()) grow(size_ + n);
+  std::memcpy(data_.data() + size_, s, n);
+  size_ += n;
 }
 
 void StepTables::Buffer::putNumber(double x)
@@ -160,11 +160,15 @@ void StepTables::open(const std::string& directory)
 void StepTables::writeStep(int step, const Data& data, const VectorX& q, const VectorX& qd,
                            const VectorX& qdd, const DynamicsReport& dynamics)
 {
-  formatJoints(step, q, qd, qdd);
-  formatPoints(step, data);
-  formatLinks(step, data);
-  formatReactions(step, data);
-  formatSolver(step, data, dynamics);
+  // "step," once for every row of the step.
+  step_prefix_size_ = static_cast<std::size_t>(
+      std::to_chars(step_prefix_, step_prefix_ + sizeof step_prefix_ - 1, step).ptr - step_prefix_);
+  step_prefix_[step_prefix_size_++] = ',';
+  formatJoints(q, qd, qdd);
+  formatPoints(data);
+  formatLinks(data);
+  formatReactions(data);
+  formatSolver(data, dynamics);
   // The step is complete: the buffers hold whole steps only. A table's buffer goes to its file
   // once it holds a block, so a failed step or an exception leaves the steps before it and nothing
   // half (close() writes the rest).
@@ -205,14 +209,13 @@ std::size_t StepTables::capacity() const
   return n;
 }
 
-void StepTables::formatJoints(int step, const VectorX& q, const VectorX& qd, const VectorX& qdd)
+void StepTables::formatJoints(const VectorX& q, const VectorX& qd, const VectorX& qdd)
 {
   Buffer& b = buffer(Table::Joints);
   for (int v = 0; v < model_.nv(); ++v) {
     const Variable& var = model_.variables[static_cast<std::size_t>(v)];
     const bool angle = var.kind == VariableKind::Theta;
-    b.putInt(step);
-    b.put(',');
+    b.put(step_prefix_, step_prefix_size_);
     b.put(joint_names_[static_cast<std::size_t>(var.joint)]);
     b.put(angle ? ",theta," : ",s,");
     b.putNumber(angle ? q[v] * angle_factor_ : q[v]);
@@ -234,13 +237,12 @@ template <typename B> void putVector(B& b, const Vector3& x)
 }
 }  // namespace
 
-void StepTables::formatPoints(int step, const Data& data)
+void StepTables::formatPoints(const Data& data)
 {
   Buffer& b = buffer(Table::Points);
   for (std::size_t p = 0; p < model_.points.size(); ++p) {
     const int link = model_.points[p].link;
-    b.putInt(step);
-    b.put(',');
+    b.put(step_prefix_, step_prefix_size_);
     b.put(point_names_[p]);
     b.put(',');
     b.put(link_names_[static_cast<std::size_t>(link)]);
@@ -259,13 +261,12 @@ void StepTables::formatPoints(int step, const Data& data)
   }
 }
 
-void StepTables::formatLinks(int step, const Data& data)
+void StepTables::formatLinks(const Data& data)
 {
   Buffer& b = buffer(Table::Links);
   for (int l = 1; l < model_.nlinks(); ++l) {
     const std::size_t li = static_cast<std::size_t>(l);
-    b.putInt(step);
-    b.put(',');
+    b.put(step_prefix_, step_prefix_size_);
     b.put(link_names_[li]);
     const Vector3 w = data.v[li].tail<3>();
     const Vector3 alpha = data.a[li].tail<3>();
@@ -281,14 +282,13 @@ void StepTables::formatLinks(int step, const Data& data)
   }
 }
 
-void StepTables::formatReactions(int step, const Data& data)
+void StepTables::formatReactions(const Data& data)
 {
   Buffer& b = buffer(Table::Reactions);
   for (int j = 0; j < model_.njoints(); ++j) {
     const auto ji = static_cast<std::size_t>(j);
     const auto& joint = model_.joints[ji];
-    b.putInt(step);
-    b.put(',');
+    b.put(step_prefix_, step_prefix_size_);
     b.put(joint_names_[ji]);
     const Vector6& r = data.reaction[ji];
     if (frame_ == OutputFrame::Link) {
@@ -311,7 +311,7 @@ void StepTables::formatReactions(int step, const Data& data)
   }
 }
 
-void StepTables::formatSolver(int step, const Data& data, const DynamicsReport& dynamics)
+void StepTables::formatSolver(const Data& data, const DynamicsReport& dynamics)
 {
   Buffer& b = buffer(Table::Solver);
   auto checks = [&] {
@@ -323,8 +323,7 @@ void StepTables::formatSolver(int step, const Data& data, const DynamicsReport& 
   };
   for (std::size_t l = 0; l < model_.loops.size(); ++l) {
     const auto& r = data.loops[l];
-    b.putInt(step);
-    b.put(',');
+    b.put(step_prefix_, step_prefix_size_);
     b.put(loop_names_[l]);
     b.put(',');
     b.putInt(r.iterations);
@@ -336,8 +335,8 @@ void StepTables::formatSolver(int step, const Data& data, const DynamicsReport& 
   }
   if (model_.loops.empty()) {
     // No loop: the step's dynamics checks still get a row.
-    b.putInt(step);
-    b.put(",,,,");
+    b.put(step_prefix_, step_prefix_size_);
+    b.put(",,,");
     checks();
   }
 }

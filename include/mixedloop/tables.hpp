@@ -9,6 +9,7 @@
 #include <mixedloop/io.hpp>
 
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
@@ -87,7 +88,9 @@ class StepTables {
       if (size_ + 1 > data_.size()) grow(size_ + 1);
       data_[size_++] = c;
     }
-    void put(const std::string& s);
+    void put(const std::string& s) { put(s.data(), s.size()); }
+    void put(const char* s) { put(s, std::strlen(s)); }
+    void put(const char* s, std::size_t n);
     void putNumber(double x);
     void putInt(long long x);
     const char* data() const { return data_.data(); }
@@ -107,11 +110,11 @@ class StepTables {
   static constexpr std::size_t kBlockBytes = std::size_t(1) << 17;
   /// Writes buffer t to its file and empties it.
   void flush(std::size_t t);
-  void formatJoints(int step, const VectorX& q, const VectorX& qd, const VectorX& qdd);
-  void formatPoints(int step, const Data& data);
-  void formatLinks(int step, const Data& data);
-  void formatReactions(int step, const Data& data);
-  void formatSolver(int step, const Data& data, const DynamicsReport& dynamics);
+  void formatJoints(const VectorX& q, const VectorX& qd, const VectorX& qdd);
+  void formatPoints(const Data& data);
+  void formatLinks(const Data& data);
+  void formatReactions(const Data& data);
+  void formatSolver(const Data& data, const DynamicsReport& dynamics);
   Buffer& buffer(Table t) { return buffers_[static_cast<std::size_t>(t)]; }
 
   const Model& model_;
@@ -119,6 +122,8 @@ class StepTables {
   OutputFrame frame_;
   double angle_factor_;  ///< from radians to units.angle
   bool cylindrical_ = false;  ///< the model has a cylindrical joint: reactions.csv has effort_s
+  char step_prefix_[24] = {};  ///< "step," of the step being written
+  std::size_t step_prefix_size_ = 0;
   std::vector<std::string> link_names_, joint_names_, point_names_, loop_names_;  // CSV-quoted
   std::vector<Buffer> buffers_;
   std::vector<std::unique_ptr<std::FILE, FileCloser>> files_;

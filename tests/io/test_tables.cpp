@@ -227,3 +227,43 @@ TEST_CASE("the step loop allocates nothing per step")
   CHECK(tables.capacity() == capacity);  // sized up front: no growth either
   CHECK(readCsv(dir + "/joints.csv").rows.size() == static_cast<std::size_t>(steps * m.nv()));
 }
+
+TEST_CASE("a model without loops gets one solver row per step with the loop fields empty")
+{
+  namespace fs = std::filesystem;
+  ModelBuilder b;
+  b.addLink("arm");
+  const auto dh = dhPlacement<double>(2.0, 0.0, 0.0, 0.0);
+  b.addJoint("shoulder", JointType::Revolute, "ground", "arm", dh.first, dh.second);
+  b.setDriven("shoulder");
+  const Model m = b.build();
+  Data data(m);
+  VectorX q = VectorX::Constant(m.nv(), 0.3), qd = VectorX::Constant(m.nv(), 1.5), qdd = qd;
+  const std::string dir = std::string(MIXEDLOOP_BINARY_DIR) + "/io_no_loops";
+  fs::remove_all(dir);
+  {
+    StepTables tables(m, Units{}, OutputFrame::Base);
+    tables.open(dir);
+    for (int step = 1; step <= 3; ++step) {
+      REQUIRE(analyzeKinematics(m, data, q, qd, qdd));
+      DynamicsReport rep;
+      rep.wrench_imbalance = 0.25 * step;
+      rep.power_residual = 0.5;
+      tables.writeStep(step, data, q, qd, qdd, rep);
+    }
+    tables.close();
+  }
+  const auto solver = readCsv(dir + "/solver.csv");
+  REQUIRE(solver.rows.size() == 3);
+  for (std::size_t k = 0; k < 3; ++k) {
+    const auto& row = solver.rows[k];
+    CHECK(row.at("step") == std::to_string(k + 1));
+    for (const char* c : {"loop", "iterations", "residual", "sigma_min"}) CHECK(row.at(c).empty());
+    CHECK(toNumber(row.at("wrench_imbalance")) == 0.25 * static_cast<double>(k + 1));
+    CHECK(toNumber(row.at("power_residual")) == 0.5);
+  }
+  const auto joints = readCsv(dir + "/joints.csv");
+  REQUIRE(joints.rows.size() == 3);
+  CHECK(joints.rows[2].at("step") == "3");
+  CHECK(joints.rows[2].at("joint") == "shoulder");
+}
