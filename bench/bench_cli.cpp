@@ -4,13 +4,16 @@
 // the same run, the floor it is held to: formatting the very numbers of those tables (read back
 // from the CSV files) with std::to_chars into a buffer, nothing else.
 //
-//   build/bench/mixedloop_bench_cli [--benchmark_repetitions=3]
+//   build/bench/mixedloop_bench_cli
 //
-// The CLI is run once per iteration (it takes a while); the steps/s counter is the CLI's rate.
+// Both are run several times in the one process (the CLI 5 times, the formatting 9 times) and the
+// medians are compared, so that one slow run of either on a noisy machine does not decide the
+// ratio; the steps/s counter is the CLI's rate over its runs.
 
 #include <benchmark/benchmark.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <charconv>
 #include <cstdio>
@@ -85,23 +88,30 @@ std::vector<double> readNumbers(std::size_t& cells)
   return out;
 }
 
-double g_cli_seconds = 0, g_format_seconds = 0;
+double g_cli_seconds = 0, g_format_seconds = 0;  // medians
+
+double median(std::vector<double> v)
+{
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n == 0 ? 0.0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
+}
 
 void BM_CliRun(benchmark::State& state)
 {
   const fs::path config = writeConfig();
   const std::string cmd = std::string("\"") + MIXEDLOOP_MLROBOT + "\" run \"" + config.string() + "\" > \"" +
                           (workDir() / "log.txt").string() + "\" 2>&1";
-  double total = 0;
+  std::vector<double> runs;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
     if (std::system(cmd.c_str()) != 0) {
       state.SkipWithError("mlrobot run failed (see the log in the benchmark's temporary directory)");
       break;
     }
-    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    runs.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
-  g_cli_seconds = total / static_cast<double>(std::max<benchmark::IterationCount>(1, state.iterations()));
+  g_cli_seconds = median(runs);
   state.counters["steps/s"] =
       benchmark::Counter(static_cast<double>(kSteps) * static_cast<double>(state.iterations()),
                          benchmark::Counter::kIsRate);
@@ -117,7 +127,7 @@ void BM_ToCharsOnly(benchmark::State& state)
   }
   std::vector<char> buf(1 << 16);
   std::size_t bytes = 0;
-  double total = 0;
+  std::vector<double> runs;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
     char* p = buf.data();
@@ -133,15 +143,15 @@ void BM_ToCharsOnly(benchmark::State& state)
     bytes += static_cast<std::size_t>(p - buf.data());
     benchmark::DoNotOptimize(buf.data());
     benchmark::ClobberMemory();
-    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    runs.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
-  g_format_seconds = total / static_cast<double>(state.iterations());
+  g_format_seconds = median(runs);
   state.counters["numbers"] = static_cast<double>(numbers.size());
   state.counters["cells"] = static_cast<double>(cells);
 }
 
-BENCHMARK(BM_CliRun)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
-BENCHMARK(BM_ToCharsOnly)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_CliRun)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
+BENCHMARK(BM_ToCharsOnly)->Unit(benchmark::kMillisecond)->Iterations(9)->UseRealTime();
 
 }  // namespace
 
@@ -151,8 +161,8 @@ int main(int argc, char** argv)
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   if (g_cli_seconds > 0 && g_format_seconds > 0)
-    std::printf("CLI %.3f s for %d steps (%.0f steps/s); std::to_chars alone %.3f s; CLI / to_chars "
-                "= %.2f (limit 2)\n",
+    std::printf("CLI %.3f s (median) for %d steps (%.0f steps/s); std::to_chars alone %.3f s (median); "
+                "CLI / to_chars = %.2f (limit 2)\n",
                 g_cli_seconds, kSteps, kSteps / g_cli_seconds, g_format_seconds,
                 g_cli_seconds / g_format_seconds);
   std::error_code ec;
