@@ -114,8 +114,8 @@ struct PinStep {
   Eigen::VectorXd q, qd, qdd, zero;
   std::vector<int> unknown, driven;  ///< Pinocchio indices
   Eigen::MatrixXd J, Ju, Jd;
-  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr;
-  Eigen::VectorXd rhs, x, xd, last_d, last_u, work, tau_u, f;
+  ml::detail::PivotedQRTpl<double> qr;  // the same small-matrix QR as mixedloop's step
+  Eigen::VectorXd rhs, x, xd, last_d, last_u, tau_u, f;
   pin::container::aligned_vector<pin::Force> fext;
   bool warm = false;
   double scale;
@@ -133,11 +133,10 @@ struct PinStep {
     J = Eigen::MatrixXd::Zero(6, nv);
     Ju = Eigen::MatrixXd::Zero(6, nu);
     Jd = Eigen::MatrixXd::Zero(6, nd);
-    qr = Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(6, nu);
+    qr = ml::detail::PivotedQRTpl<double>(6, nu);
     rhs = Eigen::VectorXd::Zero(6);
     x = tau_u = last_u = Eigen::VectorXd::Zero(nu);
     xd = last_d = Eigen::VectorXd::Zero(nd);
-    work = Eigen::VectorXd::Zero(6);
     f = Eigen::VectorXd::Zero(6);
     fext.assign(static_cast<std::size_t>(r.model.njoints), pin::Force::Zero());
     scale = m.loops[0].length_scale;
@@ -184,7 +183,7 @@ struct PinStep {
 
   void solveInto(Eigen::VectorXd& out)
   {
-    ml::detail::qrSolveInPlace(qr, rhs, x, work);
+    ml::detail::qrSolveInPlace(qr, rhs, x);
     for (std::size_t i = 0; i < unknown.size(); ++i) out[unknown[i]] = x[static_cast<Eigen::Index>(i)];
   }
 
@@ -199,7 +198,7 @@ struct PinStep {
       if (same) {
         for (std::size_t i = 0; i < driven.size(); ++i) xd[static_cast<Eigen::Index>(i)] = q[driven[i]] - last_d[static_cast<Eigen::Index>(i)];
         rhs.noalias() = -Jd * xd;
-        ml::detail::qrSolveInPlace(qr, rhs, x, work);
+        ml::detail::qrSolveInPlace(qr, rhs, x);
         if (x.cwiseAbs().maxCoeff() <= 0.1) {
           for (std::size_t i = 0; i < unknown.size(); ++i) q[unknown[i]] += x[static_cast<Eigen::Index>(i)];
           predicted = true;
@@ -213,7 +212,7 @@ struct PinStep {
       const bool chord = predicted && it == 0 && !converged && n <= 1e-4;
       if (!chord) jacobian();
       if (converged || it >= 50) break;
-      ml::detail::qrSolveInPlace(qr, rhs, x, work);
+      ml::detail::qrSolveInPlace(qr, rhs, x);
       for (std::size_t i = 0; i < unknown.size(); ++i) q[unknown[i]] += x[static_cast<Eigen::Index>(i)];
     }
     warm = true;
@@ -240,7 +239,7 @@ struct PinStep {
     const Eigen::VectorXd& tau = pin::rnea(r.model, data, q, qd, qdd, fext);
     for (std::size_t i = 0; i < unknown.size(); ++i) tau_u[static_cast<Eigen::Index>(i)] = -tau[unknown[i]];
     // Minimum-norm f with J_u^T f = -tau_u, from the QR of J_u (A^T = J_u).
-    ml::detail::minNormSolveInPlace(qr, tau_u, f, work);
+    ml::detail::minNormSolveInPlace(qr, tau_u, f);
     return it;
   }
 
