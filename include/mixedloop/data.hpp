@@ -48,9 +48,6 @@ template <typename S> struct GroupDataTpl {
   VectorX x;       ///< unknowns
   VectorX xd;      ///< driven values, scaled
   MatrixX R;       ///< unknowns x unknowns: workspace of the singular values of the triangular factor
-  /// Per loop of the group: c_T_0, the inverse of its loop frame (the cut joint's frame as link k
-  /// carries it) at the last Jacobian.
-  std::vector<TransformTpl<S>> frames;
   detail::PivotedQRTpl<S> qr;
   Eigen::JacobiSVD<MatrixX> svd;
   /// The joints whose placements the group's loop equations read (tree joints from ground to both
@@ -73,7 +70,6 @@ template <typename S> struct GroupDataTpl {
         x(VectorX::Zero(nu)),
         xd(VectorX::Zero(nd)),
         R(MatrixX::Zero(nu, nu)),
-        frames(static_cast<std::size_t>(rows / 6), TransformTpl<S>::Identity()),
         qr(rows, nu),
         svd(nu, nu),
         last_driven(VectorX::Zero(nd)),
@@ -85,15 +81,25 @@ template <typename S> struct GroupDataTpl {
 
 /// Workspace of the statics of one loop group: the passive-joint conditions A w = b on the
 /// wrenches w of its cut joints (per loop: force, and moment about the cut joint's origin divided
-/// by the group's length scale, along the loop frame's axes), solved for the minimum-norm w on the
-/// group's factorization of J_u (computeDynamics).
+/// by the group's length scale), solved for the minimum-norm w through a QR of A^T.
 template <typename S> struct GroupStaticsTpl {
+  using MatrixX = MatrixXTpl<S>;
   using VectorX = VectorXTpl<S>;
 
-  VectorX b;  ///< unknowns
-  VectorX w;  ///< 6 loops: the scaled cut-joint wrenches
+  MatrixX At;   ///< (6 loops) x unknowns: A transposed
+  VectorX b;    ///< unknowns
+  VectorX w;    ///< 6 loops: the scaled cut-joint wrenches
+  std::vector<int> sign;  ///< unknowns x loops, row-major: sign of the unknown's joint in the loop
+  detail::PivotedQRTpl<S> qr;
 
-  GroupStaticsTpl(int nu, int nl) : b(VectorX::Zero(nu)), w(VectorX::Zero(6 * nl)) {}
+  GroupStaticsTpl(int nu, int nl)
+      : At(MatrixX::Zero(6 * nl, nu)),
+        b(VectorX::Zero(nu)),
+        w(VectorX::Zero(6 * nl)),
+        sign(static_cast<std::size_t>(nu * nl), 0),
+        qr(6 * nl, nu)
+  {
+  }
 };
 
 template <typename S> struct DataTpl {
@@ -162,8 +168,19 @@ template <typename S> struct DataTpl {
                                                                           loop.signs[i]);
     }
     statics.reserve(model.groups.size());
-    for (const auto& g : model.groups)
-      statics.emplace_back(static_cast<int>(g.unknowns.size()), static_cast<int>(g.loops.size()));
+    for (const auto& g : model.groups) {
+      const int nu = static_cast<int>(g.unknowns.size());
+      const int nl = static_cast<int>(g.loops.size());
+      statics.emplace_back(nu, nl);
+      auto& st = statics.back();
+      for (int u = 0; u < nu; ++u) {
+        const int joint = model.variables[static_cast<std::size_t>(g.unknowns[static_cast<std::size_t>(u)])].joint;
+        for (const auto& [loop, sign] : joint_loops[static_cast<std::size_t>(joint)]) {
+          for (int li = 0; li < nl; ++li)
+            if (g.loops[static_cast<std::size_t>(li)] == loop) st.sign[static_cast<std::size_t>(u * nl + li)] = sign;
+        }
+      }
+    }
     groups.reserve(model.groups.size());
     for (const auto& g : model.groups) {
       groups.emplace_back(g.rows(), static_cast<int>(g.unknowns.size()),

@@ -137,37 +137,45 @@ DynamicsReportTpl<S> computeDynamics(const ModelTpl<S>& model, DataTpl<S>& data,
     }
   }
 
-  // Statics of the loops: passive variables carry no effort, xi_u . W_u = 0 for every unknown u,
-  // one equation A w = b per unknown in the wrenches w of the group's cut joints. With w per loop
-  // as (force, moment about the cut joint / L) resolved along the loop frame, the row of unknown u
-  // is L times its column of the scaled J_u (divided by L again for a distance): A = L D J_u^T,
-  // D = diag(1, or 1 / L for a distance). So the minimum-norm w comes from the closure's own
-  // factorization of J_u, and the loop frame's rotation gives the base-frame wrench.
+  // Statics of the loops: passive variables carry no effort.
   for (std::size_t gi = 0; gi < model.groups.size(); ++gi) {
     const LoopGroup& mg = model.groups[gi];
     GroupStaticsTpl<S>& st = data.statics[gi];
-    const GroupDataTpl<S>& g = data.groups[gi];
-    const S scale = g.scale;
+    const S scale = data.groups[gi].scale;
     const int nl = static_cast<int>(mg.loops.size());
     for (std::size_t u = 0; u < mg.unknowns.size(); ++u) {
       const int var = mg.unknowns[u];
-      const auto& mv = model.variables[static_cast<std::size_t>(var)];
-      const auto& jt = model.joints[static_cast<std::size_t>(mv.joint)];
-      const S bu = jt.cut ? S(0) : -data.axis[static_cast<std::size_t>(var)].dot(data.joint0[static_cast<std::size_t>(mv.joint)]);
-      st.b.coeffRef(static_cast<Eigen::Index>(u)) = mv.kind == VariableKind::S ? bu : bu / scale;
+      const int joint = model.variables[static_cast<std::size_t>(var)].joint;
+      const Vector6Tpl<S>& xi = data.axis[static_cast<std::size_t>(var)];
+      const auto& jt = model.joints[static_cast<std::size_t>(joint)];
+      st.b.coeffRef(static_cast<Eigen::Index>(u)) =
+          jt.cut ? S(0) : -xi.dot(data.joint0[static_cast<std::size_t>(joint)]);
+      for (int li = 0; li < nl; ++li) {
+        const int sign = st.sign[u * static_cast<std::size_t>(nl) + static_cast<std::size_t>(li)];
+        auto col = st.At.col(static_cast<Eigen::Index>(u)).template segment<6>(6 * li);
+        if (sign == 0) {
+          col.setZero();
+          continue;
+        }
+        const int cut = model.loops[static_cast<std::size_t>(mg.loops[static_cast<std::size_t>(li)])].cut_joint;
+        const Vector3Tpl<S> o = data.oMj[static_cast<std::size_t>(cut)].translation();
+        // xi . (f, L m + o x f) = (v + w x o) . f + L w . m
+        col.template head<3>() = S(sign) * (xi.template head<3>() + xi.template tail<3>().cross(o));
+        col.template tail<3>() = S(sign) * scale * xi.template tail<3>();
+      }
     }
-    if (!mg.unknowns.empty())
-      detail::minNormSolveInPlace(g.qr, st.b, st.w);
-    else
+    if (st.At.cols() > 0) {
+      st.qr.compute(st.At);
+      detail::minNormSolveInPlace(st.qr, st.b, st.w);
+    } else {
       st.w.setZero();
+    }
     for (int li = 0; li < nl; ++li) {
       const int cut = model.loops[static_cast<std::size_t>(mg.loops[static_cast<std::size_t>(li)])].cut_joint;
       const Vector3Tpl<S> o = data.oMj[static_cast<std::size_t>(cut)].translation();
-      const Matrix3Tpl<S> r = g.frames[static_cast<std::size_t>(li)].linear().transpose();  // loop frame axes
       Vector6Tpl<S>& w0 = data.joint0[static_cast<std::size_t>(cut)];
-      w0.template head<3>().noalias() = r * st.w.template segment<3>(6 * li);
-      w0.template tail<3>().noalias() = scale * (r * st.w.template segment<3>(6 * li + 3));
-      w0.template tail<3>() += o.cross(Vector3Tpl<S>(w0.template head<3>()));
+      w0.template head<3>() = st.w.template segment<3>(6 * li);
+      w0.template tail<3>() = scale * st.w.template segment<3>(6 * li + 3) + o.cross(w0.template head<3>());
     }
   }
   // Add the cut-joint wrenches along the tree paths of their loops.

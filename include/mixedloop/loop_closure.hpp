@@ -3,15 +3,13 @@
 // (thesis eq. 2-20, after Uicker, Denavit and Hartenberg), then their velocity (eq. 21-28) and
 // acceleration (eq. 29-30, Appendix A) on the same Jacobian and factorization.
 //
-// For the loop closed by cut joint c from link p to link k, E = post_c * k_T_0 * 0_T_p * pre_c *
-// Motion_c(q_c) must be the identity: the cut joint's frame as the parent side places it, seen
-// from the same frame as link k carries it (0_T_k post_c^-1, the loop frame). A change dq_j of a
-// loop variable changes E by hat(+-Ad(c_T_0) xi_j) E dq_j, xi_j the base-frame twist of its axis
-// and c_T_0 = post_c k_T_0: near E = I these are the thesis's B_j matrices (eq. 15, 22) as
-// 6-vectors, and the columns of the loop Jacobian. The residual is (translation, rotation vector)
-// of E. Velocity: J_u qd_u = -J_d qd_d. Acceleration: J_u qdd_u = -J_d qdd_d - b, with b = sum of
-// +-[V_parent(j), xi_j] qd_j (the velocity-product terms of the twice differentiated loop
-// equation).
+// For the loop closed by cut joint c from link p to link k, E = k_T_0 * 0_T_p * pre_c *
+// Motion_c(q_c) * post_c must be the identity. A change dq_j of a loop variable changes E by
+// hat(+-Ad(k_T_0) xi_j) E dq_j, xi_j the base-frame twist of its axis: near E = I these are the
+// thesis's B_j matrices (eq. 15, 22) as 6-vectors, and the columns of the loop Jacobian. The
+// residual is (translation, rotation vector) of E. Velocity: J_u qd_u = -J_d qd_d. Acceleration:
+// J_u qdd_u = -J_d qdd_d - b, with b = sum of +-[V_parent(j), xi_j] qd_j (the velocity-product
+// terms of the twice differentiated loop equation).
 
 #include <mixedloop/kinematics.hpp>
 
@@ -45,30 +43,15 @@ using LoopClosureResult = LoopClosureResultTpl<double>;
 
 namespace detail {
 
-/// The loop frame of `loop`: the cut joint's frame as link k carries it, 0_T_k post_c^-1, returned
-/// inverted (c_T_0 = post_c k_T_0). The loop equations are taken there: the residual is the
-/// transform from it to the cut joint's frame as the parent places it, and the Jacobian's rows
-/// are velocities of the cut joint's origin, so that neither depends on where link k's own frame
-/// is drawn (only on the joint), and the statics of computeDynamics can use the same factorization.
-template <typename S>
-TransformTpl<S> loopFrameInverse(const ModelTpl<S>& model, const DataTpl<S>& data, const LoopTpl<S>& loop)
-{
-  const auto& cut = model.joints[static_cast<std::size_t>(loop.cut_joint)];
-  TransformTpl<S> out;
-  composeInto(cut.post, data.oMi[static_cast<std::size_t>(loop.child_link)].inverse(), out);
-  return out;
-}
-
 /// Residual of one loop into rows [6 li, 6 li + 6) of g.rhs (scaled); returns its unscaled norm.
-/// Stores the loop frame in g.frames[li].
 template <typename S>
 S loopResidual(const ModelTpl<S>& model, const DataTpl<S>& data, const LoopTpl<S>& loop,
                GroupDataTpl<S>& g, int li)
 {
-  TransformTpl<S>& c_T_0 = g.frames[static_cast<std::size_t>(li)];
-  c_T_0 = loopFrameInverse(model, data, loop);
-  TransformTpl<S> e;
-  composeInto(c_T_0, data.oMj[static_cast<std::size_t>(loop.cut_joint)], e);
+  const auto& cut = model.joints[static_cast<std::size_t>(loop.cut_joint)];
+  TransformTpl<S> closing;  // 0_T_k as the cut joint places it
+  applyPost(cut.shape, data.oMj[static_cast<std::size_t>(loop.cut_joint)], cut.post, closing);
+  const TransformTpl<S> e = data.oMi[static_cast<std::size_t>(loop.child_link)].inverse() * closing;
   const Vector3Tpl<S> t = e.translation();
   const Vector3Tpl<S> w = spatial::logSO3<S>(e.linear());
   g.rhs.template segment<3>(6 * li) = t / g.scale;
@@ -78,10 +61,10 @@ S loopResidual(const ModelTpl<S>& model, const DataTpl<S>& data, const LoopTpl<S
 
 /// Scaled loop-frame column of variable `var` with sign `sign`, from a base-frame twist.
 template <typename S>
-Vector6Tpl<S> loopColumn(const ModelTpl<S>& model, const TransformTpl<S>& c_T_0,
+Vector6Tpl<S> loopColumn(const ModelTpl<S>& model, const TransformTpl<S>& k_T_0,
                          const GroupDataTpl<S>& g, int var, int sign, const Vector6Tpl<S>& xi)
 {
-  Vector6Tpl<S> col = spatial::adjoint<S>(c_T_0, xi) * S(sign);
+  Vector6Tpl<S> col = spatial::adjoint<S>(k_T_0, xi) * S(sign);
   col.template head<3>() /= g.scale;
   if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) col *= g.scale;
   return col;
@@ -94,8 +77,7 @@ template <typename V> int indexIn(const V& v, int x)
   return -1;
 }
 
-/// Fills g.Ju and g.Jd of group gi from data.axis and the loop frames in g.frames (loopResidual
-/// at the same placements).
+/// Fills g.Ju and g.Jd of group gi from data.oMi and data.axis.
 template <typename S>
 void buildGroupJacobian(const ModelTpl<S>& model, const DataTpl<S>& data, int gi,
                         GroupDataTpl<S>& g)
@@ -105,10 +87,10 @@ void buildGroupJacobian(const ModelTpl<S>& model, const DataTpl<S>& data, int gi
   g.Jd.setZero();
   for (std::size_t li = 0; li < mg.loops.size(); ++li) {
     const auto& loop = model.loops[static_cast<std::size_t>(mg.loops[li])];
-    const TransformTpl<S>& c_T_0 = g.frames[li];
+    const TransformTpl<S> k_T_0 = data.oMi[static_cast<std::size_t>(loop.child_link)].inverse();
     for (std::size_t vi = 0; vi < loop.variables.size(); ++vi) {
       const int var = loop.variables[vi];
-      const Vector6Tpl<S> col = loopColumn(model, c_T_0, g, var, loop.variable_signs[vi],
+      const Vector6Tpl<S> col = loopColumn(model, k_T_0, g, var, loop.variable_signs[vi],
                                            data.axis[static_cast<std::size_t>(var)]);
       const auto& mv = model.variables[static_cast<std::size_t>(var)];
       if (mv.driven)
@@ -434,7 +416,7 @@ void solveLoopAcceleration(const ModelTpl<S>& model, DataTpl<S>& data,
     g.rhs.noalias() = -g.Jd * g.xd;
     for (std::size_t li = 0; li < mg.loops.size(); ++li) {
       const auto& loop = model.loops[static_cast<std::size_t>(mg.loops[li])];
-      const TransformTpl<S>& c_T_0 = g.frames[li];
+      const TransformTpl<S> k_T_0 = data.oMi[static_cast<std::size_t>(loop.child_link)].inverse();
       Vector6Tpl<S> b = Vector6Tpl<S>::Zero();
       for (std::size_t vi = 0; vi < loop.variables.size(); ++vi) {
         const int var = loop.variables[vi];
@@ -444,7 +426,7 @@ void solveLoopAcceleration(const ModelTpl<S>& model, DataTpl<S>& data,
                                  data.axis[static_cast<std::size_t>(var)]) *
              qd[var];
       }
-      Vector6Tpl<S> bk = spatial::adjoint<S>(c_T_0, b);
+      Vector6Tpl<S> bk = spatial::adjoint<S>(k_T_0, b);
       bk.template head<3>() /= g.scale;
       g.rhs.template segment<6>(6 * static_cast<Eigen::Index>(li)) -= bk;
     }
@@ -479,9 +461,6 @@ MobilityReport checkMobility(const ModelTpl<S>& model, DataTpl<S>& data,
   updatePlacements(model, data, q);
   for (int gi = 0; gi < static_cast<int>(model.groups.size()); ++gi) {
     GroupDataTpl<S>& g = data.groups[static_cast<std::size_t>(gi)];
-    const LoopGroup& mg = model.groups[static_cast<std::size_t>(gi)];
-    for (std::size_t li = 0; li < mg.loops.size(); ++li)
-      g.frames[li] = detail::loopFrameInverse(model, data, model.loops[static_cast<std::size_t>(mg.loops[li])]);
     detail::buildGroupJacobian(model, data, gi, g);
     g.warm = false;  // J_d no longer matches the factorization of the last solution
     const Eigen::Index nu = g.Ju.cols();

@@ -9,11 +9,11 @@
 // products and by where Newton stops (tolerance 1e-12 on the scaled loop residual, which moves q
 // by about 1e-12 / sigma_min); what we measure is about 1e-13 relative.
 //
-// solver.csv: iterations must agree exactly and both residuals be below the solver tolerance.
-// sigma_min is computed on the loop Jacobian taken at the cut joint (not at the closing link's
-// frame) and scaled by the loop's characteristic length, which does not depend on where the link
-// frames sit either: it is compared like every other number where the two models have the same
-// length scale (all three pairs here).
+// solver.csv: iterations must agree exactly and both residuals be below the solver tolerance. The
+// residual value and sigma_min are computed on the loop Jacobian scaled by the loop's
+// characteristic length, which is derived from the joint placements and so depends on where the
+// link frames sit: sigma_min is compared only where the two models have the same length scale
+// (the four-bar and the spatial loop; not the thesis robot, whose loop closes on a moving link).
 
 #include "catch.hpp"
 #include "io/csv_reader.hpp"
@@ -168,7 +168,10 @@ void compareRuns(const Outcome& a, const Outcome& b, const std::set<std::string>
   for (const auto& t : tables) compareTable(t, a, b, compare_sigma);
 }
 
-void checkTwins(const std::string& name, bool expect_same_scales)
+/// `same_loop_frames`: the link that closes each loop has its frame at the same place in both files.
+/// sigma_min is then comparable too: the loop Jacobian's translation rows are velocities of that
+/// frame's origin.
+void checkTwins(const std::string& name, bool expect_same_scales, bool same_loop_frames)
 {
   const std::string out = std::string(MIXEDLOOP_BINARY_DIR) + "/urdf_twins/" + name;
   const Outcome u = run(kData + "/urdf/" + name + ".json", out + "/urdf");
@@ -187,26 +190,26 @@ void checkTwins(const std::string& name, bool expect_same_scales)
   CHECK(readCsv(u.dir + "/points.csv").rows.size() == u.config.steps * m.points.size());
   CHECK(readCsv(u.dir + "/links.csv").rows.size() ==
         static_cast<std::size_t>(u.config.steps * (m.nlinks() - 1)));
-  compareRuns(u, j, files, sameLengthScales(u.config.model, j.config.model));
+  compareRuns(u, j, files, same_loop_frames && sameLengthScales(u.config.model, j.config.model));
 }
 
 }  // namespace
 
 TEST_CASE("four-bar: URDF and JSON twin give the same step tables")
 {
-  checkTwins("fourbar", true);
+  checkTwins("fourbar", true, true);
 }
 
 TEST_CASE("thesis robot: URDF and JSON twin give the same step tables")
 {
-  // Link 1, which closes the loop, has its frame at joint 2 in DH and at joint 1 in the URDF:
-  // neither the loop size nor sigma_min depends on it.
-  checkTwins("kulkarni1985", true);
+  // The loop size does not depend on where the link frames sit; link 1's frame does (DH: at
+  // joint 2, URDF: at joint 1).
+  checkTwins("kulkarni1985", true, false);
 }
 
 TEST_CASE("spatial seven-joint loop: URDF and JSON twin give the same step tables")
 {
-  checkTwins("spatial_loop", true);
+  checkTwins("spatial_loop", true, true);
 }
 
 namespace {
@@ -294,9 +297,9 @@ TEST_CASE("URDF and JSON twin: the same reactions and efforts (four-bar, thesis 
 TEST_CASE("thesis robot: the URDF gives the kinematics of data/kulkarni1985/config.json")
 {
   // The project's own configuration of the thesis robot (DH; its inertial data are its own, so
-  // only the kinematic tables are compared).
+  // only the kinematic tables are compared, and sigma_min not: link 1's frame differs).
   const std::string out = std::string(MIXEDLOOP_BINARY_DIR) + "/urdf_twins/kulkarni1985_project";
   const Outcome u = run(kData + "/urdf/kulkarni1985.json", out + "/urdf");
   const Outcome c = run(kData + "/kulkarni1985/config.json", out + "/config");
-  compareRuns(u, c, {"joints.csv", "points.csv", "links.csv", "solver.csv"}, true);
+  compareRuns(u, c, {"joints.csv", "points.csv", "links.csv", "solver.csv"}, false);
 }
