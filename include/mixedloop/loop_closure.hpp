@@ -141,7 +141,7 @@ template <typename S> S sigmaRatio(GroupDataTpl<S>& g)
     S nrm = S(0);
     for (Eigen::Index r = 0; r < n; ++r) nrm += v.coeff(r, j) * v.coeff(r, j);
     nrm = std::sqrt(nrm);
-    if (!(nrm > S(1e-3))) {  // lost (a degenerate last step): start this column afresh
+    if (!(nrm > S(1e-3))) {  // V lost a direction (a degenerate last step): start from I
       v.setIdentity();
       j = -1;
       continue;

@@ -26,8 +26,7 @@ template <typename S> class PivotedQRTpl {
   PivotedQRTpl(Eigen::Index rows, Eigen::Index cols)
       : qr_(MatrixX::Zero(rows, cols)),
         h_(VectorX::Zero(std::min(rows, cols))),
-        perm_(Eigen::VectorXi::LinSpaced(cols, 0, static_cast<int>(cols) - 1)),
-        norms_(VectorX::Zero(cols))
+        perm_(Eigen::VectorXi::LinSpaced(cols, 0, static_cast<int>(cols) - 1))
   {
   }
 
@@ -46,7 +45,6 @@ template <typename S> class PivotedQRTpl {
       for (Eigen::Index j = i; j < cols; ++j) {
         S sq = S(0);
         for (Eigen::Index r = i; r < rows; ++r) sq += qr_.coeff(r, j) * qr_.coeff(r, j);
-        norms_.coeffRef(j) = sq;
         if (sq > best_sq) {
           best_sq = sq;
           best = j;
@@ -101,7 +99,6 @@ template <typename S> class PivotedQRTpl {
   MatrixX qr_;
   VectorX h_;
   Eigen::VectorXi perm_;
-  VectorX norms_;
   Eigen::Index rank_ = 0;
 };
 
