@@ -1,12 +1,15 @@
 # Benchmarks: built with the project (not run by the tests). Needs Google Benchmark.
 find_package(benchmark REQUIRED)
 
+# The cases use the one definition of the thesis robot, tests/support/thesis_robot.hpp.
 add_executable(mixedloop_bench bench_step.cpp)
-target_link_libraries(mixedloop_bench PRIVATE mixedloop::mixedloop benchmark::benchmark)
+target_link_libraries(mixedloop_bench PRIVATE mixedloop::core benchmark::benchmark)
+target_include_directories(mixedloop_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 
 # Fixed repetitions of one stage, for callgrind (count_instructions.sh).
 add_executable(mixedloop_count count_steps.cpp)
-target_link_libraries(mixedloop_count PRIVATE mixedloop::mixedloop)
+target_link_libraries(mixedloop_count PRIVATE mixedloop::core)
+target_include_directories(mixedloop_count PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 
 # The CLI end to end against the std::to_chars floor (needs mlrobot).
 if(TARGET mlrobot)

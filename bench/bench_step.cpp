@@ -36,7 +36,7 @@ void BM_LoopClosure(benchmark::State& state, const char* name)
   mb::Stepper s(mb::caseByName(name));
   for (auto _ : state) {
     s.setNext();
-    auto r = solveLoopClosure(s.c.model, s.data, s.q);
+    auto r = solveLoopClosure(s.c.model, s.c.task, s.data, s.q);
     benchmark::DoNotOptimize(r);
     if (!r) state.SkipWithError("loop closure failed");
   }
@@ -47,7 +47,7 @@ void BM_LoopVelocity(benchmark::State& state, const char* name)
 {
   mb::Stepper s(mb::caseByName(name));
   for (auto _ : state) {
-    solveLoopVelocity(s.c.model, s.data, s.qd);
+    solveLoopVelocity(s.c.model, s.c.task, s.data, s.qd);
     benchmark::DoNotOptimize(s.qd.data());
   }
   setCounters(state, s);
@@ -57,7 +57,7 @@ void BM_LoopAcceleration(benchmark::State& state, const char* name)
 {
   mb::Stepper s(mb::caseByName(name));
   for (auto _ : state) {
-    solveLoopAcceleration(s.c.model, s.data, s.qd, s.qdd);
+    solveLoopAcceleration(s.c.model, s.c.task, s.data, s.qd, s.qdd);
     benchmark::DoNotOptimize(s.qdd.data());
   }
   setCounters(state, s);
@@ -70,8 +70,7 @@ void BM_TreeKinematics(benchmark::State& state, const char* name)
     updatePlacements(s.c.model, s.data, s.q);
     updateVelocities(s.c.model, s.data, s.qd);
     updateAccelerations(s.c.model, s.data, s.qd, s.qdd);
-    updatePoints(s.c.model, s.data);
-    benchmark::DoNotOptimize(s.data.point_acceleration.data());
+    benchmark::DoNotOptimize(s.points());
   }
   setCounters(state, s);
 }
@@ -80,8 +79,7 @@ void BM_Dynamics(benchmark::State& state, const char* name)
 {
   mb::Stepper s(mb::caseByName(name));
   for (auto _ : state) {
-    auto rep = computeDynamics(s.c.model, s.data, s.qd);
-    benchmark::DoNotOptimize(rep);
+    benchmark::DoNotOptimize(s.dynamics());
   }
   setCounters(state, s);
 }

@@ -29,22 +29,21 @@ int main(int argc, char** argv)
         keep += s.step();
       } else if (stage == "closure") {
         s.setNext();
-        const auto r = solveLoopClosure(s.c.model, s.data, s.q);
+        const auto r = solveLoopClosure(s.c.model, s.c.task, s.data, s.q);
         keep += r.residual + r.iterations;
       } else if (stage == "velocity") {
-        solveLoopVelocity(s.c.model, s.data, s.qd);
+        solveLoopVelocity(s.c.model, s.c.task, s.data, s.qd);
         keep += s.qd[0];
       } else if (stage == "acceleration") {
-        solveLoopAcceleration(s.c.model, s.data, s.qd, s.qdd);
+        solveLoopAcceleration(s.c.model, s.c.task, s.data, s.qd, s.qdd);
         keep += s.qdd[0];
       } else if (stage == "tree") {
         updatePlacements(s.c.model, s.data, s.q);
         updateVelocities(s.c.model, s.data, s.qd);
         updateAccelerations(s.c.model, s.data, s.qd, s.qdd);
-        updatePoints(s.c.model, s.data);
-        keep += s.data.point_acceleration.empty() ? 0.0 : s.data.point_acceleration[0][0];
+        keep += s.points();
       } else if (stage == "dynamics") {
-        keep += computeDynamics(s.c.model, s.data, s.qd).power_residual;
+        keep += s.dynamics();
       } else {
         std::fprintf(stderr, "unknown stage '%s'\n", stage.c_str());
         return 2;

@@ -1,15 +1,18 @@
 #pragma once
 // The mechanisms of the benchmarks, built in code so that the benchmarks need no files: the
 // thesis robot (Kulkarni 1985, Appendix B: a five-bar loop that closes into a moving link, and an
-// open chain beyond it), a planar four-bar, a spatial RCCC loop, and a generated planar chain of
+// open chain beyond it; its one definition is tests/support/thesis_robot.hpp), a planar four-bar, a spatial RCCC loop, and a generated planar chain of
 // 100 links with 10 four-bar loops. Each comes with its driven motion and the unknowns' starting
 // values on step 1.
+
+#include "thesis_robot.hpp"
 
 #include <mixedloop/mixedloop.hpp>
 
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mixedloop {
@@ -20,9 +23,35 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 struct Case {
   std::string name;
   Model model;
+  Actuation task;
+  std::vector<Point> points;
+  std::vector<Load> loads;
   std::vector<DrivenMotion> motion;
   VectorX q0;  ///< step 1: driven entries from `motion`, unknown entries the estimates
 };
+
+/// A case from a built model: the task driving `driven`, points (name, link, position) and loads
+/// (link, point, force in the base frame, no moment).
+inline Case makeCase(const std::string& name, Model model, const std::vector<std::string>& driven,
+                     const std::vector<std::pair<std::string, std::pair<std::string, Vector3>>>& points,
+                     const std::vector<std::pair<std::string, std::pair<Vector3, Vector3>>>& loads = {})
+{
+  Case c;
+  c.name = name;
+  c.model = std::move(model);
+  c.task = makeActuation(c.model, driven);
+  for (const auto& p : points) c.points.push_back({p.first, c.model.findLink(p.second.first), p.second.second});
+  for (const auto& l : loads) {
+    Load load;
+    load.link = c.model.findLink(l.first);
+    load.point = l.second.first;
+    load.force = l.second.second;
+    c.loads.push_back(load);
+  }
+  checkPoints(c.model, c.points);
+  checkLoads(c.model, c.loads);
+  return c;
+}
 
 inline DrivenMotion drive(const Model& m, const std::string& joint, double position,
                           double increment, double velocity, double acceleration = 0.0)
@@ -41,33 +70,15 @@ inline void addDh(ModelBuilder& b, const std::string& name, const std::string& p
   b.addJoint(name, type, parent, child, pl.first, pl.second);
 }
 
-/// The robot of the thesis's Appendix B (as in its example: lengths in inches, gravity 32.2 along
-/// y), with two points of interest and an end-effector load. The increments are small (as in a
-/// fine-grained trajectory), so that consecutive steps are close and the warm start matters.
+/// The robot of the thesis's Appendix B (tests/support/thesis_robot.hpp: lengths in inches,
+/// gravity 32.2 along y), with two points of interest and an end-effector load. The increments are
+/// small (as in a fine-grained trajectory), so that consecutive steps are close and the warm start
+/// matters.
 inline Case thesisRobot()
 {
-  ModelBuilder b;
-  Inertia in;
-  in.mass = 10;
-  in.com = Vector3(-2, 0, 0);
-  in.inertia(2, 2) = 1;
-  for (const char* n : {"1", "2", "3", "4", "10", "5", "6", "7", "8"}) b.addLink(n, in);
-  addDh(b, "1", "ground", "1", 3);
-  addDh(b, "2", "1", "2", 2);
-  addDh(b, "3", "2", "3", 4);
-  addDh(b, "4", "3", "4", 4);
-  addDh(b, "10", "4", "10", 4);
-  addDh(b, "11", "10", "1", 2);
-  addDh(b, "5", "4", "5", 2.75, 0.0, JointType::Fixed);
-  addDh(b, "6", "5", "6", 3.45);
-  addDh(b, "7", "6", "7", 2);
-  addDh(b, "8", "7", "8", 2.5);
-  for (const char* n : {"1", "2", "11", "6", "7", "8"}) b.setDriven(n);
-  b.setGravity(Vector3(0, 32.2, 0));
-  b.addPoint("tool", "8", Vector3(0, 0, 0));
-  b.addPoint("elbow", "4", Vector3(-1, 0.5, 0));
-  b.addLoad("8", Vector3(0, 0, 0), Vector3(0, -5, 0), Vector3(0, 0, 0));
-  Case c{"thesis", b.build(), {}, {}};
+  Case c = makeCase("thesis", test::thesisMechanism<double>(), test::thesisDrivenJoints(),
+                    {{"tool", {"8", Vector3(0, 0, 0)}}, {"elbow", {"4", Vector3(-1, 0.5, 0)}}},
+                    {{"8", {Vector3(0, 0, 0), Vector3(0, -5, 0)}}});
   const Model& m = c.model;
   c.motion = {drive(m, "1", 160 * kDeg, 2e-4 * kDeg, 10),   drive(m, "2", 80 * kDeg, 1e-4 * kDeg, 5),
               drive(m, "11", 88 * kDeg, 1.1e-4 * kDeg, 1),  drive(m, "6", 40 * kDeg, .5e-4 * kDeg, 6),
@@ -91,10 +102,8 @@ inline Case fourBar()
   addDh(b, "j2", "crank", "coupler", 5);
   addDh(b, "j3", "coupler", "rocker", 4);
   addDh(b, "j4", "rocker", "ground", 6);
-  b.setDriven("j1");
   b.setGravity(Vector3(0, -9.81, 0));
-  b.addPoint("P", "coupler", Vector3(-2, 1, 0));
-  Case c{"fourbar", b.build(), {}, {}};
+  Case c = makeCase("fourbar", b.build(), {"j1"}, {{"P", {"coupler", Vector3(-2, 1, 0)}}});
   const Model& m = c.model;
   c.motion = {drive(m, "j1", 60 * kDeg, 1e-3 * kDeg, 2)};
   c.q0 = VectorX::Zero(m.nv());
@@ -110,13 +119,8 @@ inline void closeAt(ModelBuilder& b, const std::string& name, JointType type,
                     const std::string& parent, const std::string& child, const Transform& pre,
                     const VectorX& q_tree)
 {
-  // Place the tree with q_tree through a throw-away model where the loop is open.
-  const Model open = b.current();
-  ModelBuilder probe = b;
-  // Every variable of the open chain is driven in the probe, so that it builds without loops.
-  for (const auto& j : open.joints)
-    if (j.type != JointType::Fixed && !j.driven) probe.setDriven(j.name);
-  const Model pm = probe.build();
+  // Place the tree with q_tree through the model built so far, where the loop is still open.
+  const Model pm = b.build();
   Data pd(pm);
   VectorX q = VectorX::Zero(pm.nv());
   for (Eigen::Index i = 0; i < std::min<Eigen::Index>(q.size(), q_tree.size()); ++i) q[i] = q_tree[i];
@@ -147,10 +151,8 @@ inline Case spatialLoop()
   pre.translation() = Vector3(0.8, 0.3, 0);
   pre.linear() = spatial::rotX(40 * kDeg).linear();
   closeAt(b, "c4", JointType::Cylindrical, "l3", "ground", pre, qt);
-  b.setDriven("r1");
   b.setGravity(Vector3(0, 0, -9.81));
-  b.addPoint("P", "l2", Vector3(-0.5, 0.2, 0.1));
-  Case c{"spatial", b.build(), {}, {}};
+  Case c = makeCase("spatial", b.build(), {"r1"}, {{"P", {"l2", Vector3(-0.5, 0.2, 0.1)}}});
   const Model& m = c.model;
   c.motion = {drive(m, "r1", 20 * kDeg, 1e-3 * kDeg, 1.5)};
   c.q0 = VectorX::Zero(m.nv());
@@ -193,13 +195,13 @@ inline Case chain100()
     closeAt(b, "K" + std::to_string(p), JointType::Revolute, "p" + std::to_string(p),
             "c" + std::to_string(k + 2), Transform::Identity(), q);
   }
+  std::vector<std::string> driven;
   for (int i = 1; i <= n; ++i) {
     const bool unknown = (i - 3) % 9 == 2 && (i - 3) / 9 < 10 && i >= 5;
-    if (!unknown) b.setDriven("J" + std::to_string(i));
+    if (!unknown) driven.push_back("J" + std::to_string(i));
   }
   b.setGravity(Vector3(0, -9.81, 0));
-  b.addPoint("tip", "c90", Vector3(0, 0, 0));
-  Case c{"chain100", b.build(), {}, {}};
+  Case c = makeCase("chain100", b.build(), driven, {{"tip", {"c90", Vector3(0, 0, 0)}}});
   const Model& m = c.model;
   c.q0 = VectorX::Zero(m.nv());
   for (const auto& j : m.joints) {
@@ -207,7 +209,7 @@ inline Case chain100()
     double v = 0;
     if (j.name[0] == 'J') v = q[std::stoi(j.name.substr(1)) - 1];
     if (j.name[0] == 'P') v = q[n + std::stoi(j.name.substr(1))];
-    if (j.driven)
+    if (c.task.isDriven(j.var_theta))
       c.motion.push_back({j.var_theta, v, 1e-4 * kDeg, 0.5, 0.1});
     else
       c.q0[j.var_theta] = v;

@@ -16,14 +16,29 @@ struct Stepper {
   int span;
 
   explicit Stepper(Case cs, int span_steps = 10000)
-      : c(std::move(cs)), data(c.model), q(c.q0), qd(VectorX::Zero(c.model.nv())),
+      : c(std::move(cs)), data(c.model, c.task), q(c.q0), qd(VectorX::Zero(c.model.nv())),
         qdd(VectorX::Zero(c.model.nv())), span(span_steps)
   {
     // Step 1 from the estimates, so that every later step is warm-started.
     setDrivenState(c.motion, 1, q, qd, qdd);
-    if (!analyzeKinematics(c.model, data, q, qd, qdd))
+    if (!analyzeKinematics(c.model, c.task, data, q, qd, qdd))
       throw std::runtime_error(c.name + ": step 1 does not close");
-    (void)computeDynamics(c.model, data, qd);
+    computeDynamics(c.model, c.task, data, c.loads);
+  }
+
+  /// The kinematics of every point of interest; returns something to keep.
+  double points() const
+  {
+    double keep = 0;
+    for (const auto& p : c.points) keep += pointState(c.model, data, p).acceleration[0];
+    return keep;
+  }
+
+  /// The inverse dynamics and its self-checks; returns something to keep.
+  double dynamics()
+  {
+    computeDynamics(c.model, c.task, data, c.loads);
+    return checkDynamics(c.model, c.task, data, qd, c.loads).power_residual;
   }
 
   /// The next step of the back-and-forth trajectory (1, 2, ..., span, span - 1, ..., 1, 2, ...).
@@ -37,14 +52,15 @@ struct Stepper {
 
   void setNext() { setDrivenState(c.motion, nextStep(), q, qd, qdd); }
 
-  /// One whole step: driven state, kinematics, dynamics. Returns something to keep.
+  /// One whole step: driven state, kinematics (points included), dynamics with its self-checks.
+  /// Returns something to keep.
   double step()
   {
     setNext();
-    const auto r = analyzeKinematics(c.model, data, q, qd, qdd);
-    const auto rep = computeDynamics(c.model, data, qd);
+    const auto r = analyzeKinematics(c.model, c.task, data, q, qd, qdd);
     if (!r) throw std::runtime_error(c.name + ": a step failed: " + toString(r.status));
-    return rep.power_residual + data.effort[0];
+    const double keep = points();
+    return dynamics() + keep + data.effort[0];
   }
 };
 

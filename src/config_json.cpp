@@ -1,6 +1,7 @@
 // Run configurations: JSON schema "mlrobot": 1 (DESIGN.md section 4), read strictly. Every error
-// is an InputError "FILE: key.path: what"; the model is built through ModelBuilder, whose
-// ModelErrors are turned back into the key path of the element they name.
+// is an InputError "FILE: key.path: what"; the model is built through ModelBuilder and the task by
+// makeActuation, whose ModelErrors are turned back into the key path of the element they name.
+// One function per section of the file, called in parseRunConfig's order.
 
 #include <mixedloop/errors.hpp>
 #include <mixedloop/io.hpp>
@@ -224,16 +225,6 @@ class Reader {
 
 using Vector2 = Eigen::Matrix<double, 2, 1>;
 
-/// One entry of motion.driven as read, before the model is built.
-struct DrivenEntry {
-  std::string joint;
-  bool cylindrical = false;
-  Vector2 position = Vector2::Zero();  // [theta or s, s] in radians / lengths
-  Vector2 increment = Vector2::Zero();
-  Vector2 velocity = Vector2::Zero();
-  Vector2 acceleration = Vector2::Zero();
-};
-
 TransformTpl<double> readOrigin(const Reader& r, const json& obj, const char* key,
                                 const std::string& path, double to_rad)
 {
@@ -292,16 +283,12 @@ Vector2 readMotionValue(const Reader& r, const json& v, const std::string& path,
   return x;
 }
 
-/// Turns a ModelError from the builder into the key path of the element it names. `driven_path`
-/// is set while the driven joints are being marked.
-[[noreturn]] void rethrowModelError(const Reader& r, const ModelError& e, bool inline_robot,
-                                    const char* driven_list = nullptr)
+/// Turns a ModelError from the builder or the task into the key path of the element it names.
+[[noreturn]] void rethrowModelError(const Reader& r, const ModelError& e, bool inline_robot)
 {
   const int i = e.index();
   std::string path;
-  if (driven_list && e.entity() == Entity::Joint && i >= 0) {
-    path = child(driven_list, static_cast<std::size_t>(i));
-  } else if (i >= 0) {
+  if (i >= 0) {
     switch (e.entity()) {
       case Entity::Link:
         if (inline_robot) path = child("links", static_cast<std::size_t>(i));
@@ -311,6 +298,7 @@ Vector2 readMotionValue(const Reader& r, const json& v, const std::string& path,
         break;
       case Entity::Point: path = child("points", static_cast<std::size_t>(i)); break;
       case Entity::Load: path = child("loads", static_cast<std::size_t>(i)); break;
+      case Entity::Driven: path = child("motion.driven", static_cast<std::size_t>(i)); break;
       case Entity::Model:
       case Entity::Loop: break;
     }
@@ -319,286 +307,344 @@ Vector2 readMotionValue(const Reader& r, const json& v, const std::string& path,
   r.fail(path, e.what());
 }
 
+/// Parses the text with the key-path tracker: malformed JSON, duplicate keys and numbers out of
+/// the range of a double are errors naming where they are.
+json parseDocument(const Reader& r, const std::string& json_text)
+{
+  json doc;
+  PathTracker tracker;
+  try {
+    doc = json::parse(json_text, std::ref(tracker));
+  } catch (const json::parse_error& e) {
+    std::string what = e.what();
+    const std::string prefix = "parse error at ";
+    const auto at = what.find(prefix);
+    if (at != std::string::npos) what = what.substr(at + prefix.size());
+    r.fail("", "malformed JSON: " + what);
+  } catch (const json::out_of_range& e) {
+    // nlohmann refuses numbers outside the range of a double (1e999) while lexing them.
+    std::string what = e.what();
+    const auto at = what.find("] ");
+    if (at != std::string::npos) what = what.substr(at + 2);
+    r.fail(tracker.currentPath(), "number is not finite: " + what);
+  }
+  if (!tracker.duplicate().empty()) r.fail(tracker.duplicate(), "duplicate key");
+  return doc;
+}
+
+Units readUnits(const Reader& r, const json& doc, bool urdf_robot)
+{
+  Units units;
+  const json* u = r.find(doc, "units");
+  if (!u) return units;
+  r.checkKeys(*u, "units", {"length", "angle"});
+  units.length = r.string(*u, "length", "units", "m");
+  if (units.length.empty()) r.fail("units.length", "length unit is empty");
+  if (const json* a = r.find(*u, "angle")) {
+    const std::string s = r.string(*a, "units.angle");
+    if (s == "deg")
+      units.angle = AngleUnit::Degree;
+    else if (s == "rad")
+      units.angle = AngleUnit::Radian;
+    else
+      r.fail("units.angle", "unknown angle unit '" + s + "' (expected \"deg\" or \"rad\")");
+  }
+  if (urdf_robot && units.length != "m")
+    r.fail("units.length", "a URDF robot is in meters: units.length must be \"m\" or absent, got '" +
+                               units.length + "'");
+  return units;
+}
+
+/// The placement of an inline joint: "dh" or "origin" / "axis" / "child_origin".
+std::pair<Transform, Transform> readPlacement(const Reader& r, const json& j, const std::string& p,
+                                              double to_rad)
+{
+  const json* dh = r.find(j, "dh");
+  const bool origin_axis = r.find(j, "origin") || r.find(j, "axis") || r.find(j, "child_origin");
+  if (dh && origin_axis)
+    r.fail(p, "give the placement either as \"dh\" or as \"origin\"/\"axis\", not both");
+  if (!dh && !origin_axis)
+    r.fail(p, "missing placement: give \"dh\" {a, alpha, theta, s} or \"origin\" and \"axis\"");
+  if (dh) {
+    const std::string q = child(p, "dh");
+    r.checkKeys(*dh, q, {"a", "alpha", "theta", "s"});
+    return dhPlacement<double>(r.number(*dh, "a", q, 0.0), r.number(*dh, "alpha", q, 0.0) * to_rad,
+                               r.number(*dh, "theta", q, 0.0) * to_rad, r.number(*dh, "s", q, 0.0));
+  }
+  const Transform origin = readOrigin(r, j, "origin", p, to_rad);
+  const Transform child_origin = readOrigin(r, j, "child_origin", p, to_rad);
+  const Vector3 axis = r.vector3(j, "axis", p, Vector3::UnitX());
+  if (!(axis.norm() > 0.0)) r.fail(child(p, "axis"), "axis is zero");
+  try {
+    return originAxisPlacement<double>(origin, axis, child_origin);
+  } catch (const std::invalid_argument& e) {
+    r.fail(child(p, "axis"), e.what());
+  }
+}
+
+/// The inline robot: "links" and "joints".
+void readInlineRobot(const Reader& r, const json& doc, double to_rad, ModelBuilder& builder)
+{
+  const json& links = r.require(doc, "links", "");
+  const json& joints = r.require(doc, "joints", "");
+  r.expectArray(links, "links");
+  r.expectArray(joints, "joints");
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    const std::string p = child("links", i);
+    const json& l = links[i];
+    r.checkKeys(l, p, {"name", "description", "mass", "com", "inertia"});
+    r.description(l, p);
+    const std::string name = r.name(l, "name", p);
+    builder.addLink(name, readInertia(r, l, p));
+  }
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    const std::string p = child("joints", i);
+    const json& j = joints[i];
+    r.checkKeys(j, p, {"name", "description", "type", "parent", "child", "dh", "origin", "axis",
+                       "child_origin"});
+    r.description(j, p);
+    const std::string name = r.name(j, "name", p);
+    const JointType type = readJointType(r, r.require(j, "type", p), child(p, "type"));
+    const std::string parent = r.name(j, "parent", p);
+    const std::string child_link = r.name(j, "child", p);
+    const auto placement = readPlacement(r, j, p, to_rad);
+    builder.addJoint(name, type, parent, child_link, placement.first, placement.second);
+  }
+}
+
+/// The robot, inline or from the URDF that "robot" names (relative to `base_dir`), built.
+Model readRobot(const Reader& r, const json& doc, const std::string& base_dir, double to_rad,
+                const std::string& name)
+{
+  const json* robot = r.find(doc, "robot");
+  const bool inline_robot = robot == nullptr;
+  ModelBuilder builder;
+  try {
+    if (inline_robot) {
+      readInlineRobot(r, doc, to_rad, builder);
+    } else {
+      if (r.find(doc, "links") || r.find(doc, "joints"))
+        r.fail(r.find(doc, "links") ? "links" : "joints",
+               "give the robot either as \"robot\" (a URDF) or as \"links\" and \"joints\", not both");
+      const std::string urdf = r.string(*robot, "robot");
+      if (urdf.empty()) r.fail("robot", "path is empty");
+      std::filesystem::path p(urdf);
+      if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
+      builder = loadUrdfBuilder(p.string());
+    }
+    if (const json* g = r.find(doc, "gravity")) builder.setGravity(r.vector<3>(*g, "gravity"));
+    if (!name.empty()) builder.setName(name);
+    return builder.build();
+  } catch (const ModelError& e) {
+    rethrowModelError(r, e, inline_robot);
+  }
+}
+
+/// A link named in "points" or "loads": in a URDF robot "ground" also names the root link.
+int findLink(const Model& m, const std::string& name, bool inline_robot)
+{
+  const int l = m.findLink(name);
+  return (l < 0 && !inline_robot && name == "ground") ? 0 : l;
+}
+
+std::vector<Point> readPoints(const Reader& r, const json& doc, const Model& m, bool inline_robot)
+{
+  std::vector<Point> points;
+  const json* pts = r.find(doc, "points");
+  if (!pts) return points;
+  r.expectArray(*pts, "points");
+  for (std::size_t i = 0; i < pts->size(); ++i) {
+    const std::string p = child("points", i);
+    const json& pt = (*pts)[i];
+    r.checkKeys(pt, p, {"name", "link", "position", "description"});
+    r.description(pt, p);
+    Point point;
+    point.name = r.name(pt, "name", p);
+    const std::string link = r.name(pt, "link", p);
+    point.link = findLink(m, link, inline_robot);
+    if (point.link < 0) r.fail(p, "point '" + point.name + "': unknown link '" + link + "'");
+    point.position = r.vector3(pt, "position", p);
+    points.push_back(point);
+  }
+  return points;
+}
+
+std::vector<Load> readLoads(const Reader& r, const json& doc, const Model& m, bool inline_robot)
+{
+  std::vector<Load> loads;
+  const json* lds = r.find(doc, "loads");
+  if (!lds) return loads;
+  r.expectArray(*lds, "loads");
+  for (std::size_t i = 0; i < lds->size(); ++i) {
+    const std::string p = child("loads", i);
+    const json& ld = (*lds)[i];
+    r.checkKeys(ld, p, {"link", "point", "force", "moment", "frame", "description"});
+    r.description(ld, p);
+    const std::string link = r.name(ld, "link", p);
+    const std::string frame = r.string(ld, "frame", p, "base");
+    if (frame != "base" && frame != "link")
+      r.fail(child(p, "frame"), "unknown frame '" + frame + "' (expected \"base\" or \"link\")");
+    Load load;
+    load.link = findLink(m, link, inline_robot);
+    if (load.link < 0) r.fail(p, "unknown link '" + link + "'");
+    load.point = r.vector3(ld, "point", p);
+    load.force = r.vector3(ld, "force", p);
+    load.moment = r.vector3(ld, "moment", p);
+    load.in_link_frame = frame == "link";
+    loads.push_back(load);
+  }
+  return loads;
+}
+
+int readSteps(const Reader& r, const json& motion)
+{
+  const long long steps = r.integer(r.require(motion, "steps", "motion"), "motion.steps");
+  if (steps < 1) r.fail("motion.steps", "expected at least 1 step, got " + std::to_string(steps));
+  if (steps > 100000000) r.fail("motion.steps", "too many steps: " + std::to_string(steps));
+  return static_cast<int>(steps);
+}
+
+/// "motion.driven": the task (which joints are driven) and the motion of every driven variable.
+void readDriven(const Reader& r, const json& motion, bool inline_robot, double to_rad, RunConfig& cfg)
+{
+  const Model& m = cfg.model;
+  const json& driven = r.require(motion, "driven", "motion");
+  r.expectArray(driven, "motion.driven");
+  std::vector<std::string> joints;
+  for (std::size_t i = 0; i < driven.size(); ++i) {
+    const std::string p = child("motion.driven", i);
+    const json& d = driven[i];
+    r.checkKeys(d, p, {"joint", "position", "increment", "velocity", "acceleration", "description"});
+    r.description(d, p);
+    joints.push_back(r.name(d, "joint", p));
+  }
+  try {
+    cfg.actuation = makeActuation(m, joints);
+  } catch (const ModelError& e) {
+    rethrowModelError(r, e, inline_robot);
+  }
+  for (std::size_t i = 0; i < driven.size(); ++i) {
+    const std::string p = child("motion.driven", i);
+    const json& d = driven[i];
+    const auto& jt = m.joints[static_cast<std::size_t>(m.findJoint(joints[i]))];
+    const Vector2 zero = Vector2::Zero();
+    auto value = [&](const char* key, double angle) {
+      const json* v = r.find(d, key);
+      return v ? readMotionValue(r, *v, child(p, key), jt.type, angle) : zero;
+    };
+    const Vector2 position = readMotionValue(r, r.require(d, "position", p), child(p, "position"), jt.type, to_rad);
+    const Vector2 increment = value("increment", to_rad);
+    const Vector2 velocity = value("velocity", 1.0);  // rates are always rad/s or length/s
+    const Vector2 acceleration = value("acceleration", 1.0);
+    int k = 0;
+    for (int var : {jt.var_theta, jt.var_s}) {
+      if (var < 0) continue;
+      cfg.motion.push_back(DrivenMotion{var, position[k], increment[k], velocity[k], acceleration[k]});
+      ++k;
+    }
+  }
+}
+
+/// "motion.estimates": step-1 estimates of the unknowns, into cfg.q_start.
+void readEstimates(const Reader& r, const json& motion, double to_rad, RunConfig& cfg)
+{
+  const Model& m = cfg.model;
+  cfg.q_start = VectorX::Zero(m.nv());
+  const json* est = r.find(motion, "estimates");
+  if (!est) return;
+  r.expectObject(*est, "motion.estimates");
+  for (auto it = est->begin(); it != est->end(); ++it) {
+    const std::string p = child("motion.estimates", it.key());
+    const int j = m.findJoint(it.key());
+    if (j < 0) r.fail(p, "unknown joint '" + it.key() + "'");
+    const auto& jt = m.joints[static_cast<std::size_t>(j)];
+    if (jt.type == JointType::Fixed)
+      r.fail(p, "joint '" + jt.name + "' is fixed: estimates are for the unknown loop joints");
+    if (jt.nq() > 0 && cfg.actuation.isDriven(jt.var_theta >= 0 ? jt.var_theta : jt.var_s))
+      r.fail(p, "joint '" + jt.name + "' is driven: estimates are for the unknown loop joints");
+    const Vector2 x = readMotionValue(r, it.value(), p, jt.type, to_rad);
+    int k = 0;
+    for (int var : {jt.var_theta, jt.var_s})
+      if (var >= 0) cfg.q_start[var] = x[k++];
+  }
+}
+
+void readOutput(const Reader& r, const json& doc, RunConfig& cfg)
+{
+  const json* o = r.find(doc, "output");
+  if (!o) return;
+  r.checkKeys(*o, "output", {"directory", "frame"});
+  cfg.output_directory = r.string(*o, "directory", "output", "out");
+  if (cfg.output_directory.empty()) r.fail("output.directory", "directory is empty");
+  const std::string frame = r.string(*o, "frame", "output", "base");
+  if (frame == "base")
+    cfg.output_frame = OutputFrame::Base;
+  else if (frame == "link")
+    cfg.output_frame = OutputFrame::Link;
+  else
+    r.fail("output.frame", "unknown frame '" + frame + "' (expected \"base\" or \"link\")");
+}
+
+SolverSettings readSolver(const Reader& r, const json& doc)
+{
+  SolverSettings solver;
+  const json* s = r.find(doc, "solver");
+  if (!s) return solver;
+  r.checkKeys(*s, "solver", {"tolerance", "max_iterations", "dead_point_tolerance"});
+  solver.tolerance = r.number(*s, "tolerance", "solver", solver.tolerance);
+  if (!(solver.tolerance > 0.0)) r.fail("solver.tolerance", "expected a positive number");
+  if (const json* m = r.find(*s, "max_iterations")) {
+    const long long n = r.integer(*m, "solver.max_iterations");
+    if (n < 1 || n > 100000)
+      r.fail("solver.max_iterations", "expected an integer from 1 to 100000, got " + std::to_string(n));
+    solver.max_iterations = static_cast<int>(n);
+  }
+  solver.dead_point_tolerance =
+      r.number(*s, "dead_point_tolerance", "solver", solver.dead_point_tolerance);
+  if (!(solver.dead_point_tolerance >= 0.0 && solver.dead_point_tolerance < 1.0))
+    r.fail("solver.dead_point_tolerance", "expected a number in [0, 1)");
+  return solver;
+}
+
 }  // namespace
 
 RunConfig parseRunConfig(const std::string& json_text, const std::string& path,
                          const std::string& base_dir)
 {
   const Reader r(path);
-  json doc;
-  {
-    PathTracker tracker;
-    try {
-      doc = json::parse(json_text, std::ref(tracker));
-    } catch (const json::parse_error& e) {
-      std::string what = e.what();
-      const std::string prefix = "parse error at ";
-      const auto at = what.find(prefix);
-      if (at != std::string::npos) what = what.substr(at + prefix.size());
-      r.fail("", "malformed JSON: " + what);
-    } catch (const json::out_of_range& e) {
-      // nlohmann refuses numbers outside the range of a double (1e999) while lexing them.
-      std::string what = e.what();
-      const auto at = what.find("] ");
-      if (at != std::string::npos) what = what.substr(at + 2);
-      r.fail(tracker.currentPath(), "number is not finite: " + what);
-    }
-    if (!tracker.duplicate().empty()) r.fail(tracker.duplicate(), "duplicate key");
-  }
-
+  const json doc = parseDocument(r, json_text);
   r.checkKeys(doc, "", {"mlrobot", "name", "description", "units", "gravity", "robot", "links",
                         "joints", "points", "loads", "motion", "output", "solver"});
   {
-    const json& v = r.require(doc, "mlrobot", "");
-    const long long version = r.integer(v, "mlrobot");
+    const long long version = r.integer(r.require(doc, "mlrobot", ""), "mlrobot");
     if (version != 1)
       r.fail("mlrobot", "unsupported schema version " + std::to_string(version) + " (expected 1)");
   }
-
   RunConfig cfg;
   cfg.path = path;
   cfg.name = r.string(doc, "name", "", "");
   r.description(doc, "");
-
-  // Units first: every angle in the file depends on them.
-  const json* robot = r.find(doc, "robot");
-  if (const json* u = r.find(doc, "units")) {
-    r.checkKeys(*u, "units", {"length", "angle"});
-    cfg.units.length = r.string(*u, "length", "units", "m");
-    if (cfg.units.length.empty()) r.fail("units.length", "length unit is empty");
-    if (const json* a = r.find(*u, "angle")) {
-      const std::string s = r.string(*a, "units.angle");
-      if (s == "deg")
-        cfg.units.angle = AngleUnit::Degree;
-      else if (s == "rad")
-        cfg.units.angle = AngleUnit::Radian;
-      else
-        r.fail("units.angle", "unknown angle unit '" + s + "' (expected \"deg\" or \"rad\")");
-    }
-    if (robot && cfg.units.length != "m")
-      r.fail("units.length", "a URDF robot is in meters: units.length must be \"m\" or absent, got '" +
-                                 cfg.units.length + "'");
-  }
+  const bool inline_robot = r.find(doc, "robot") == nullptr;
+  cfg.units = readUnits(r, doc, !inline_robot);  // first: every angle in the file depends on them
   const double to_rad = cfg.units.toRadians();
+  cfg.model = readRobot(r, doc, base_dir, to_rad, cfg.name);
 
-  // The robot: inline links and joints, or a URDF.
-  const bool inline_robot = robot == nullptr;
-  ModelBuilder builder;
-  std::vector<JointType> joint_types;
-  if (!inline_robot) {
-    if (r.find(doc, "links") || r.find(doc, "joints"))
-      r.fail(r.find(doc, "links") ? "links" : "joints",
-             "give the robot either as \"robot\" (a URDF) or as \"links\" and \"joints\", not both");
-    const std::string urdf = r.string(*robot, "robot");
-    if (urdf.empty()) r.fail("robot", "path is empty");
-    std::filesystem::path p(urdf);
-    if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
-    builder = loadUrdfBuilder(p.string());
-  } else {
-    const json& links = r.require(doc, "links", "");
-    const json& joints = r.require(doc, "joints", "");
-    r.expectArray(links, "links");
-    r.expectArray(joints, "joints");
-    try {
-      for (std::size_t i = 0; i < links.size(); ++i) {
-        const std::string p = child("links", i);
-        const json& l = links[i];
-        r.checkKeys(l, p, {"name", "description", "mass", "com", "inertia"});
-        r.description(l, p);
-        const std::string name = r.name(l, "name", p);
-        builder.addLink(name, readInertia(r, l, p));
-      }
-      for (std::size_t i = 0; i < joints.size(); ++i) {
-        const std::string p = child("joints", i);
-        const json& j = joints[i];
-        r.checkKeys(j, p, {"name", "description", "type", "parent", "child", "dh", "origin",
-                           "axis", "child_origin"});
-        r.description(j, p);
-        const std::string name = r.name(j, "name", p);
-        const JointType type = readJointType(r, r.require(j, "type", p), child(p, "type"));
-        const std::string parent = r.name(j, "parent", p);
-        const std::string child_link = r.name(j, "child", p);
-        const json* dh = r.find(j, "dh");
-        const bool origin_axis =
-            r.find(j, "origin") || r.find(j, "axis") || r.find(j, "child_origin");
-        if (dh && origin_axis)
-          r.fail(p, "give the placement either as \"dh\" or as \"origin\"/\"axis\", not both");
-        if (!dh && !origin_axis)
-          r.fail(p, "missing placement: give \"dh\" {a, alpha, theta, s} or \"origin\" and \"axis\"");
-        std::pair<TransformTpl<double>, TransformTpl<double>> placement;
-        if (dh) {
-          const std::string q = child(p, "dh");
-          r.checkKeys(*dh, q, {"a", "alpha", "theta", "s"});
-          placement = dhPlacement<double>(r.number(*dh, "a", q, 0.0),
-                                          r.number(*dh, "alpha", q, 0.0) * to_rad,
-                                          r.number(*dh, "theta", q, 0.0) * to_rad,
-                                          r.number(*dh, "s", q, 0.0));
-        } else {
-          const TransformTpl<double> origin = readOrigin(r, j, "origin", p, to_rad);
-          const TransformTpl<double> child_origin = readOrigin(r, j, "child_origin", p, to_rad);
-          const Vector3 axis = r.vector3(j, "axis", p, Vector3::UnitX());
-          if (!(axis.norm() > 0.0)) r.fail(child(p, "axis"), "axis is zero");
-          try {
-            placement = originAxisPlacement<double>(origin, axis, child_origin);
-          } catch (const std::invalid_argument& e) {
-            r.fail(child(p, "axis"), e.what());
-          }
-        }
-        builder.addJoint(name, type, parent, child_link, placement.first, placement.second);
-        joint_types.push_back(type);
-      }
-    } catch (const ModelError& e) {
-      rethrowModelError(r, e, true);
-    }
-  }
-  const std::string ground_name = builder.current().links.front().name;
-  // In a URDF robot "ground" also names the root link.
-  auto linkName = [&](const std::string& n) {
-    return (!inline_robot && n == "ground" && builder.current().findLink(n) < 0) ? ground_name : n;
-  };
-
-  // Motion: driven joints are marked before the model is built.
   const json& motion = r.require(doc, "motion", "");
   r.checkKeys(motion, "motion", {"steps", "driven", "estimates", "description"});
   r.description(motion, "motion");
-  {
-    const long long steps = r.integer(r.require(motion, "steps", "motion"), "motion.steps");
-    if (steps < 1) r.fail("motion.steps", "expected at least 1 step, got " + std::to_string(steps));
-    if (steps > 100000000) r.fail("motion.steps", "too many steps: " + std::to_string(steps));
-    cfg.steps = static_cast<int>(steps);
-  }
-  const json& driven = r.require(motion, "driven", "motion");
-  r.expectArray(driven, "motion.driven");
-  std::vector<DrivenEntry> entries;
-  for (std::size_t i = 0; i < driven.size(); ++i) {
-    const std::string p = child("motion.driven", i);
-    const json& d = driven[i];
-    r.checkKeys(d, p, {"joint", "position", "increment", "velocity", "acceleration", "description"});
-    r.description(d, p);
-    DrivenEntry e;
-    e.joint = r.name(d, "joint", p);
-    try {
-      builder.setDriven(e.joint, static_cast<int>(i));
-    } catch (const ModelError& err) {
-      rethrowModelError(r, err, inline_robot, "motion.driven");
-    }
-    const auto& jt = builder.current().joints[static_cast<std::size_t>(builder.current().findJoint(e.joint))];
-    e.cylindrical = jt.type == JointType::Cylindrical;
-    e.position = readMotionValue(r, r.require(d, "position", p), child(p, "position"), jt.type, to_rad);
-    const Vector2 zero = Vector2::Zero();
-    auto optional = [&](const char* key, double angle) {
-      const json* v = r.find(d, key);
-      return v ? readMotionValue(r, *v, child(p, key), jt.type, angle) : zero;
-    };
-    e.increment = optional("increment", to_rad);
-    e.velocity = optional("velocity", 1.0);  // rates are always rad/s or length/s
-    e.acceleration = optional("acceleration", 1.0);
-    entries.push_back(e);
-  }
-
-  // Points of interest and loads.
+  cfg.steps = readSteps(r, motion);
+  readDriven(r, motion, inline_robot, to_rad, cfg);
+  cfg.points = readPoints(r, doc, cfg.model, inline_robot);
+  cfg.loads = readLoads(r, doc, cfg.model, inline_robot);
   try {
-    if (const json* pts = r.find(doc, "points")) {
-      r.expectArray(*pts, "points");
-      for (std::size_t i = 0; i < pts->size(); ++i) {
-        const std::string p = child("points", i);
-        const json& pt = (*pts)[i];
-        r.checkKeys(pt, p, {"name", "link", "position", "description"});
-        r.description(pt, p);
-        const std::string name = r.name(pt, "name", p);
-        const std::string link = linkName(r.name(pt, "link", p));
-        builder.addPoint(name, link, r.vector3(pt, "position", p));
-      }
-    }
-    if (const json* loads = r.find(doc, "loads")) {
-      r.expectArray(*loads, "loads");
-      for (std::size_t i = 0; i < loads->size(); ++i) {
-        const std::string p = child("loads", i);
-        const json& ld = (*loads)[i];
-        r.checkKeys(ld, p, {"link", "point", "force", "moment", "frame", "description"});
-        r.description(ld, p);
-        const std::string link = linkName(r.name(ld, "link", p));
-        const std::string frame = r.string(ld, "frame", p, "base");
-        if (frame != "base" && frame != "link")
-          r.fail(child(p, "frame"), "unknown frame '" + frame + "' (expected \"base\" or \"link\")");
-        builder.addLoad(link, r.vector3(ld, "point", p), r.vector3(ld, "force", p),
-                        r.vector3(ld, "moment", p), frame == "link");
-      }
-    }
+    checkPoints(cfg.model, cfg.points);
+    checkLoads(cfg.model, cfg.loads);
   } catch (const ModelError& e) {
     rethrowModelError(r, e, inline_robot);
   }
-  if (const json* g = r.find(doc, "gravity")) builder.setGravity(r.vector<3>(*g, "gravity"));
-  if (!cfg.name.empty()) builder.setName(cfg.name);
-
-  // Output and solver settings.
-  if (const json* o = r.find(doc, "output")) {
-    r.checkKeys(*o, "output", {"directory", "frame"});
-    cfg.output_directory = r.string(*o, "directory", "output", "out");
-    if (cfg.output_directory.empty()) r.fail("output.directory", "directory is empty");
-    const std::string frame = r.string(*o, "frame", "output", "base");
-    if (frame == "base")
-      cfg.output_frame = OutputFrame::Base;
-    else if (frame == "link")
-      cfg.output_frame = OutputFrame::Link;
-    else
-      r.fail("output.frame", "unknown frame '" + frame + "' (expected \"base\" or \"link\")");
-  }
-  if (const json* s = r.find(doc, "solver")) {
-    r.checkKeys(*s, "solver", {"tolerance", "max_iterations", "dead_point_tolerance"});
-    cfg.solver.tolerance = r.number(*s, "tolerance", "solver", cfg.solver.tolerance);
-    if (!(cfg.solver.tolerance > 0.0)) r.fail("solver.tolerance", "expected a positive number");
-    if (const json* m = r.find(*s, "max_iterations")) {
-      const long long n = r.integer(*m, "solver.max_iterations");
-      if (n < 1 || n > 100000)
-        r.fail("solver.max_iterations", "expected an integer from 1 to 100000, got " + std::to_string(n));
-      cfg.solver.max_iterations = static_cast<int>(n);
-    }
-    cfg.solver.dead_point_tolerance =
-        r.number(*s, "dead_point_tolerance", "solver", cfg.solver.dead_point_tolerance);
-    if (!(cfg.solver.dead_point_tolerance >= 0.0 && cfg.solver.dead_point_tolerance < 1.0))
-      r.fail("solver.dead_point_tolerance", "expected a number in [0, 1)");
-  }
-
-  // The topology.
-  try {
-    cfg.model = builder.build();
-  } catch (const ModelError& e) {
-    rethrowModelError(r, e, inline_robot);
-  }
-  const Model& m = cfg.model;
-
-  // Driven motion, per variable.
-  for (const DrivenEntry& e : entries) {
-    const auto& jt = m.joints[static_cast<std::size_t>(m.findJoint(e.joint))];
-    int k = 0;
-    for (int var : {jt.var_theta, jt.var_s}) {
-      if (var < 0) continue;
-      cfg.motion.push_back(DrivenMotion{var, e.position[k], e.increment[k], e.velocity[k],
-                                        e.acceleration[k]});
-      ++k;
-    }
-  }
-
-  // Estimates of the unknowns on step 1.
-  cfg.q_start = VectorX::Zero(m.nv());
-  if (const json* est = r.find(motion, "estimates")) {
-    r.expectObject(*est, "motion.estimates");
-    for (auto it = est->begin(); it != est->end(); ++it) {
-      const std::string p = child("motion.estimates", it.key());
-      const int j = m.findJoint(it.key());
-      if (j < 0) r.fail(p, "unknown joint '" + it.key() + "'");
-      const auto& jt = m.joints[static_cast<std::size_t>(j)];
-      if (jt.type == JointType::Fixed)
-        r.fail(p, "joint '" + jt.name + "' is fixed: estimates are for the unknown loop joints");
-      if (jt.driven)
-        r.fail(p, "joint '" + jt.name + "' is driven: estimates are for the unknown loop joints");
-      const Vector2 x = readMotionValue(r, it.value(), p, jt.type, to_rad);
-      int k = 0;
-      for (int var : {jt.var_theta, jt.var_s})
-        if (var >= 0) cfg.q_start[var] = x[k++];
-    }
-  }
+  readOutput(r, doc, cfg);
+  cfg.solver = readSolver(r, doc);
+  readEstimates(r, motion, to_rad, cfg);
   return cfg;
 }
 

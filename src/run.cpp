@@ -1,8 +1,5 @@
 // The step loop (`mlrobot run`) and the topology report (`mlrobot check`).
 
-#include <mixedloop/analysis.hpp>
-#include <mixedloop/dynamics.hpp>
-#include <mixedloop/errors.hpp>
 #include <mixedloop/io.hpp>
 #include <mixedloop/tables.hpp>
 
@@ -38,20 +35,20 @@ std::string variables(const Model& m, const std::vector<int>& vars)
 }
 
 /// The loops of group g, by the names of their cut joints.
-std::string groupLoops(const Model& m, int g)
+std::string groupLoops(const Model& m, const Actuation& a, int g)
 {
   std::vector<std::string> names;
-  for (int l : m.groups[static_cast<std::size_t>(g)].loops)
+  for (int l : a.groups[static_cast<std::size_t>(g)].loops)
     names.push_back(quoted(m.loops[static_cast<std::size_t>(l)].name));
   return list(names);
 }
 
-std::string mobilityText(const Model& m, const MobilityReport& r)
+std::string mobilityText(const Model& m, const Actuation& a, const MobilityReport& r)
 {
   if (r.kind == MobilityReport::Kind::Ok) return "ok";
-  const auto& g = m.groups[static_cast<std::size_t>(r.group)];
+  const auto& g = a.groups[static_cast<std::size_t>(r.group)];
   std::ostringstream s;
-  s << (g.loops.size() > 1 ? "loops " : "loop ") << groupLoops(m, r.group) << " "
+  s << (g.loops.size() > 1 ? "loops " : "loop ") << groupLoops(m, a, r.group) << " "
     << (r.kind == MobilityReport::Kind::UnderDetermined ? "is under-determined" : "is over-determined")
     << ": " << r.unknowns << " unknowns (" << variables(m, g.unknowns) << "), rank of J_u "
     << r.rank_unknown << ", rank of [J_u J_d] " << r.rank_all << " with " << g.driven.size()
@@ -65,18 +62,21 @@ std::string mobilityText(const Model& m, const MobilityReport& r)
   return s.str();
 }
 
-/// Cheap size checks of a configuration built by hand rather than by the parser.
+/// Cheap checks of a configuration built by hand rather than by the parser.
 void checkSizes(const RunConfig& config)
 {
   const int nv = config.model.nv();
+  if (config.actuation.model_id != config.model.id)
+    throw std::invalid_argument("RunConfig::actuation: the task was made for another Model");
   if (config.q_start.size() != nv)
     throw std::invalid_argument("RunConfig::q_start: expected size " + std::to_string(nv) +
                                 ", got " + std::to_string(config.q_start.size()));
   for (const auto& m : config.motion)
-    if (m.variable < 0 || m.variable >= nv ||
-        !config.model.variables[static_cast<std::size_t>(m.variable)].driven)
+    if (m.variable < 0 || m.variable >= nv || !config.actuation.isDriven(m.variable))
       throw std::invalid_argument("RunConfig::motion: variable " + std::to_string(m.variable) +
-                                  " is not a driven variable of the model");
+                                  " is not a driven variable of the task");
+  checkPoints(config.model, config.points);
+  checkLoads(config.model, config.loads);
 }
 
 /// The mobility check on step 1: the loops are first closed from the estimates (with the step-1
@@ -92,9 +92,9 @@ MobilityReport mobilityAtStart(const RunConfig& config, Data& data, VectorX& q, 
   qd.setZero();
   qdd.setZero();
   setDrivenState(config.motion, 1, q, qd, qdd);
-  const LoopClosureResult res = solveLoopClosure(config.model, data, q, config.solver);
+  const LoopClosureResult res = solveLoopClosure(config.model, config.actuation, data, q, config.solver);
   if (closure) *closure = res;
-  return checkMobility(config.model, data, q);
+  return checkMobility(config.model, config.actuation, q);
 }
 
 std::string closureText(const Model& m, const LoopClosureResult& r)
@@ -115,30 +115,35 @@ std::string closureText(const Model& m, const LoopClosureResult& r)
 
 MobilityReport checkStartMobility(const RunConfig& config, std::string* message)
 {
-  Data data(config.model);
+  checkSizes(config);
+  Data data(config.model, config.actuation);
   const int nv = config.model.nv();
   VectorX q(nv), qd(nv), qdd(nv);
   const MobilityReport r = mobilityAtStart(config, data, q, qd, qdd);
-  if (message) *message = mobilityText(config.model, r);
+  if (message) *message = mobilityText(config.model, config.actuation, r);
   return r;
 }
 
 RunOutcome runAnalysis(const RunConfig& config, const std::string& output_directory)
 {
   const Model& model = config.model;
-  Data data(model);
+  const Actuation& task = config.actuation;
+  checkSizes(config);
+  Data data(model, task);
   VectorX q(model.nv()), qd(model.nv()), qdd(model.nv());
   RunOutcome outcome;
   outcome.mobility = mobilityAtStart(config, data, q, qd, qdd);
   if (!outcome.mobility)
-    throw InputError(config.path + ": " + mobilityText(model, outcome.mobility));
+    throw InputError(config.path + ": " + mobilityText(model, task, outcome.mobility));
 
-  StepTables tables(model, config.units, config.output_frame);
+  StepTables tables(model, config.points, config.units, config.output_frame);
   tables.open(output_directory);
+  // Step 1 from the estimates, as the mobility check's closure did.
+  resetWarmStart(data);
   q = config.q_start;
   for (int step = 1; step <= config.steps; ++step) {
     setDrivenState(config.motion, step, q, qd, qdd);
-    const LoopClosureResult res = analyzeKinematics(model, data, q, qd, qdd, config.solver);
+    const LoopClosureResult res = analyzeKinematics(model, task, data, q, qd, qdd, config.solver);
     if (!res) {
       outcome.failure = res;
       outcome.failed_step = step;
@@ -147,8 +152,8 @@ RunOutcome runAnalysis(const RunConfig& config, const std::string& output_direct
       s.precision(3);
       s << "step " << step << ": loop " << quoted(loop.name) << " (cut joint "
         << quoted(model.joints[static_cast<std::size_t>(loop.cut_joint)].name);
-      if (model.groups[static_cast<std::size_t>(res.group)].loops.size() > 1)
-        s << ", solved with loops " << groupLoops(model, res.group);
+      if (task.groups[static_cast<std::size_t>(res.group)].loops.size() > 1)
+        s << ", solved with loops " << groupLoops(model, task, res.group);
       s << "): " << toString(res.status) << " after " << res.iterations
         << " iterations, residual " << res.residual << ", sigma_min/sigma_max " << res.sigma_min
         << " (dead-point tolerance " << config.solver.dead_point_tolerance << ")";
@@ -164,7 +169,8 @@ RunOutcome runAnalysis(const RunConfig& config, const std::string& output_direct
       outcome.message = s.str();
       break;
     }
-    const DynamicsReport dynamics = computeDynamics(model, data, qd);
+    computeDynamics(model, task, data, config.loads);
+    const DynamicsReport dynamics = checkDynamics(model, task, data, qd, config.loads);
     tables.writeStep(step, data, q, qd, qdd, dynamics);
     outcome.steps_completed = step;
   }
@@ -175,6 +181,8 @@ RunOutcome runAnalysis(const RunConfig& config, const std::string& output_direct
 std::string describeTopology(const RunConfig& config)
 {
   const Model& m = config.model;
+  const Actuation& a = config.actuation;
+  checkSizes(config);
   std::ostringstream s;
   s << "robot: " << (m.name.empty() ? config.path : m.name) << "\n";
   {
@@ -188,7 +196,7 @@ std::string describeTopology(const RunConfig& config)
     const auto& jt = m.joints[static_cast<std::size_t>(j)];
     s << "  " << quoted(m.links[static_cast<std::size_t>(jt.parent)].name) << " -> "
       << quoted(m.links[static_cast<std::size_t>(jt.child)].name) << "  joint " << quoted(jt.name)
-      << " (" << toString(jt.type) << (jt.driven ? ", driven" : "") << ")\n";
+      << " (" << toString(jt.type) << (jt.nq() > 0 && a.isDriven(jt.var_theta >= 0 ? jt.var_theta : jt.var_s) ? ", driven" : "") << ")\n";
   }
   s << "loops: " << m.loops.size() << "\n";
   for (std::size_t l = 0; l < m.loops.size(); ++l) {
@@ -202,31 +210,31 @@ std::string describeTopology(const RunConfig& config)
       << ", unknowns " << variables(m, [&] {
            std::vector<int> u;
            for (int v : loop.variables)
-             if (!m.variables[static_cast<std::size_t>(v)].driven) u.push_back(v);
+             if (!a.isDriven(v)) u.push_back(v);
            return u;
          }()) << "\n";
   }
-  s << "driven variables: " << m.driven_variables.size() << " (" << variables(m, m.driven_variables)
+  s << "driven variables: " << a.driven_variables.size() << " (" << variables(m, a.driven_variables)
     << ")\n";
-  s << "unknown variables: " << m.unknown_variables.size() << " ("
-    << variables(m, m.unknown_variables) << ")\n";
+  s << "unknown variables: " << a.unknown_variables.size() << " ("
+    << variables(m, a.unknown_variables) << ")\n";
   // Degrees of freedom: the variables less the independent loop constraints at the start.
-  Data data(m);
+  Data data(m, a);
   VectorX q(m.nv()), qd(m.nv()), qdd(m.nv());
   LoopClosureResult closure;
   const MobilityReport r = mobilityAtStart(config, data, q, qd, qdd, &closure);
   if (r)
-    s << "degrees of freedom: " << m.driven_variables.size()
-      << " (the driven variables; the loops determine the " << m.unknown_variables.size()
+    s << "degrees of freedom: " << a.driven_variables.size()
+      << " (the driven variables; the loops determine the " << a.unknown_variables.size()
       << " unknowns)\n";
   else
     s << "degrees of freedom: not determined (see mobility)\n";
   s << "step 1 closure: " << closureText(m, closure) << "\n";
-  s << "mobility at step 1: " << mobilityText(m, r) << "\n";
+  s << "mobility at step 1: " << mobilityText(m, a, r) << "\n";
   if (r && closure) {
     // Which cut-joint wrench components the statics cannot determine (a planar loop: the force
     // along its normal and the moments about in-plane axes).
-    for (const auto& ic : staticIndeterminacy(m, data)) {
+    for (const auto& ic : staticIndeterminacy(m, a, data)) {
       const auto& loop = m.loops[static_cast<std::size_t>(ic.loop)];
       s << "statics of loop " << quoted(loop.name) << ": ";
       if (ic.dimension == 0) {

@@ -99,8 +99,10 @@ const char* StepTables::header(Table t, bool cylindrical)
   return "";
 }
 
-StepTables::StepTables(const Model& model, const Units& units, OutputFrame frame)
+StepTables::StepTables(const Model& model, const std::vector<Point>& points, const Units& units,
+                       OutputFrame frame)
     : model_(model),
+      points_(points),
       units_(units),
       frame_(frame),
       angle_factor_(1.0 / units.toRadians()),
@@ -110,7 +112,7 @@ StepTables::StepTables(const Model& model, const Units& units, OutputFrame frame
 {
   for (const auto& l : model.links) link_names_.push_back(csvField(l.name));
   for (const auto& j : model.joints) joint_names_.push_back(csvField(j.name));
-  for (const auto& p : model.points) point_names_.push_back(csvField(p.name));
+  for (const auto& p : points) point_names_.push_back(csvField(p.name));
   for (const auto& l : model.loops) loop_names_.push_back(csvField(l.name));
   for (const auto& j : model.joints) cylindrical_ = cylindrical_ || j.type == JointType::Cylindrical;
   // Room for one step: a row is its names plus at most 32 characters per number.
@@ -121,7 +123,7 @@ StepTables::StepTables(const Model& model, const Units& units, OutputFrame frame
   };
   const std::size_t row = 16 + 32 * 9;
   buffer(Table::Joints).reserve(static_cast<std::size_t>(model.nv()) * (row + 8) + names(joint_names_) * 2);
-  buffer(Table::Points).reserve(model.points.size() * (16 + 32 * 9) + names(point_names_) + names(link_names_) * model.points.size());
+  buffer(Table::Points).reserve(points.size() * (16 + 32 * 9) + names(point_names_) + names(link_names_) * points.size());
   buffer(Table::Links).reserve(model.links.size() * (16 + 32 * 6) + names(link_names_));
   buffer(Table::Reactions).reserve(model.joints.size() * (16 + 32 * 8) + names(joint_names_));
   buffer(Table::Solver).reserve((model.loops.size() + 1) * (16 + 32 * 5) + names(loop_names_));
@@ -240,8 +242,9 @@ template <typename B> void putVector(B& b, const Vector3& x)
 void StepTables::formatPoints(const Data& data)
 {
   Buffer& b = buffer(Table::Points);
-  for (std::size_t p = 0; p < model_.points.size(); ++p) {
-    const int link = model_.points[p].link;
+  for (std::size_t p = 0; p < points_.size(); ++p) {
+    const int link = points_[p].link;
+    const PointState ps = pointState(model_, data, points_[p]);
     b.put(step_prefix_, step_prefix_size_);
     b.put(point_names_[p]);
     b.put(',');
@@ -249,13 +252,13 @@ void StepTables::formatPoints(const Data& data)
     if (frame_ == OutputFrame::Link) {
       const Transform& oMl = data.oMi[static_cast<std::size_t>(link)];
       const Matrix3 lRo = oMl.linear().transpose();
-      putVector(b, lRo * (data.point_position[p] - oMl.translation()));
-      putVector(b, lRo * data.point_velocity[p]);
-      putVector(b, lRo * data.point_acceleration[p]);
+      putVector(b, lRo * (ps.position - oMl.translation()));
+      putVector(b, lRo * ps.velocity);
+      putVector(b, lRo * ps.acceleration);
     } else {
-      putVector(b, data.point_position[p]);
-      putVector(b, data.point_velocity[p]);
-      putVector(b, data.point_acceleration[p]);
+      putVector(b, ps.position);
+      putVector(b, ps.velocity);
+      putVector(b, ps.acceleration);
     }
     b.put('\n');
   }

@@ -465,4 +465,14 @@ ModelBuilder loadUrdfBuilder(const std::string& urdf_path)
   return b;
 }
 
+Model loadUrdfModel(const std::string& urdf_path)
+{
+  const ModelBuilder builder = loadUrdfBuilder(urdf_path);
+  try {
+    return builder.build();
+  } catch (const ModelError& e) {
+    throw InputError(urdf_path + ": " + e.what());
+  }
+}
+
 }  // namespace mixedloop

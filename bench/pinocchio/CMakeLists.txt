@@ -17,7 +17,8 @@ find_package(benchmark REQUIRED)
 # mixedloop's core is header-only over Eigen: the sources are used in place.
 set(MIXEDLOOP_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../..)
 add_library(mixedloop_core INTERFACE)
-target_include_directories(mixedloop_core INTERFACE ${MIXEDLOOP_ROOT}/include ${MIXEDLOOP_ROOT}/bench)
+target_include_directories(mixedloop_core INTERFACE ${MIXEDLOOP_ROOT}/include ${MIXEDLOOP_ROOT}/bench
+                                                   ${MIXEDLOOP_ROOT}/tests/support)
 target_link_libraries(mixedloop_core INTERFACE Eigen3::Eigen)
 
 add_executable(pin_compare pin_compare.cpp)

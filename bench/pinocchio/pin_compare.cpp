@@ -126,8 +126,8 @@ struct PinStep {
     const ml::Model& m = c.model;
     const int nv = r.model.nv;
     q = qd = qdd = zero = Eigen::VectorXd::Zero(nv);
-    for (int v : m.groups.at(0).unknowns) unknown.push_back(r.var_index[static_cast<std::size_t>(v)]);
-    for (int v : m.groups.at(0).driven) driven.push_back(r.var_index[static_cast<std::size_t>(v)]);
+    for (int v : c.task.groups.at(0).unknowns) unknown.push_back(r.var_index[static_cast<std::size_t>(v)]);
+    for (int v : c.task.groups.at(0).driven) driven.push_back(r.var_index[static_cast<std::size_t>(v)]);
     const auto nu = static_cast<Eigen::Index>(unknown.size());
     const auto nd = static_cast<Eigen::Index>(driven.size());
     J = Eigen::MatrixXd::Zero(6, nv);
@@ -230,7 +230,7 @@ struct PinStep {
     rhs -= drift.toVector();
     solveInto(qdd);
     // Inverse dynamics of the tree with the load, then the cut-joint wrench.
-    for (const auto& load : c.model.loads) {
+    for (const auto& load : c.loads) {
       const auto jid = r.link_joint[static_cast<std::size_t>(load.link)];
       const pin::SE3 omj = data.oMi[jid];
       const Eigen::Vector3d p = omj.act(r.joint_T_link[static_cast<std::size_t>(load.link)].act(load.point));
@@ -257,7 +257,7 @@ struct Both {
   Both() : ml_side(ml::bench::thesisRobot()), pin_side(ml_side.c)
   {
     pin_side.setDriven(ml_side.q, ml_side.qd, ml_side.qdd);
-    for (int v : ml_side.c.model.unknown_variables)
+    for (int v : ml_side.c.task.unknown_variables)
       pin_side.q[pin_side.r.var_index[static_cast<std::size_t>(v)]] = ml_side.q[v];
     pin_side.step();
   }
@@ -271,16 +271,15 @@ int check()
     b.ml_side.step();
     b.pin_side.setDriven(b.ml_side.q, b.ml_side.qd, b.ml_side.qdd);
     b.pin_side.step();
-    const auto& m = b.ml_side.c.model;
-    for (int v : m.unknown_variables) {
+    for (int v : b.ml_side.c.task.unknown_variables) {
       const int i = b.pin_side.r.var_index[static_cast<std::size_t>(v)];
       worst_q = std::max({worst_q, std::abs(b.pin_side.q[i] - b.ml_side.q[v]),
                           std::abs(b.pin_side.qd[i] - b.ml_side.qd[v]),
                           std::abs(b.pin_side.qdd[i] - b.ml_side.qdd[v])});
     }
     double big = 0;
-    for (int v : m.driven_variables) big = std::max(big, std::abs(b.ml_side.data.effort[v]));
-    for (int v : m.driven_variables)
+    for (int v : b.ml_side.c.task.driven_variables) big = std::max(big, std::abs(b.ml_side.data.effort[v]));
+    for (int v : b.ml_side.c.task.driven_variables)
       worst_e = std::max(worst_e, std::abs(b.pin_side.effort(v) - b.ml_side.data.effort[v]) / big);
   }
   std::printf("pinocchio vs mixedloop over 200 steps: unknowns (q, qd, qdd) max diff %.3g, driven "

@@ -1,12 +1,18 @@
 #pragma once
-// The workspace of the algorithms for one Model: everything sized in the constructor, so that the
-// per-step functions never allocate.
+// The workspace of the algorithms for one (Model, task) pair: everything sized in the
+// constructor, so that the per-step functions never allocate. It also holds the state that the
+// steps carry from one to the next, the warm start of the loop closure (resetWarmStart), and
+// what the last kinematics call left (whether the loops are closed), which the dynamics checks.
 
+#include <mixedloop/actuation.hpp>
+#include <mixedloop/errors.hpp>
 #include <mixedloop/model.hpp>
 #include <mixedloop/pivoted_qr.hpp>
 
 #include <Eigen/SVD>
 
+#include <cstdint>
+#include <string>
 #include <vector>
 
 namespace mixedloop {
@@ -41,7 +47,6 @@ template <typename S> struct GroupDataTpl {
   using MatrixX = MatrixXTpl<S>;
   using VectorX = VectorXTpl<S>;
 
-  S scale = S(1);
   MatrixX Ju;      ///< rows x unknowns
   MatrixX Jd;      ///< rows x driven
   VectorX rhs;     ///< rows
@@ -50,10 +55,6 @@ template <typename S> struct GroupDataTpl {
   MatrixX R;       ///< unknowns x unknowns: workspace of the singular values of the triangular factor
   detail::PivotedQRTpl<S> qr;
   Eigen::JacobiSVD<MatrixX> svd;
-  /// The joints whose placements the group's loop equations read (tree joints from ground to both
-  /// ends of each loop, in tree order, then the cut joints): all that a Newton iteration re-places.
-  std::vector<int> place_tree;
-  std::vector<int> place_cut;
   /// Warm start: the driven and unknown values (unscaled) at the last closed solution, whose J_d
   /// and factorization of J_u are still in this workspace; `warm` when they are valid.
   VectorX last_driven;
@@ -89,15 +90,10 @@ template <typename S> struct GroupStaticsTpl {
   MatrixX At;   ///< (6 loops) x unknowns: A transposed
   VectorX b;    ///< unknowns
   VectorX w;    ///< 6 loops: the scaled cut-joint wrenches
-  std::vector<int> sign;  ///< unknowns x loops, row-major: sign of the unknown's joint in the loop
   detail::PivotedQRTpl<S> qr;
 
   GroupStaticsTpl(int nu, int nl)
-      : At(MatrixX::Zero(6 * nl, nu)),
-        b(VectorX::Zero(nu)),
-        w(VectorX::Zero(6 * nl)),
-        sign(static_cast<std::size_t>(nu * nl), 0),
-        qr(6 * nl, nu)
+      : At(MatrixX::Zero(6 * nl, nu)), b(VectorX::Zero(nu)), w(VectorX::Zero(6 * nl)), qr(6 * nl, nu)
   {
   }
 };
@@ -108,6 +104,9 @@ template <typename S> struct DataTpl {
   using Vector6 = Vector6Tpl<S>;
   using Transform = TransformTpl<S>;
 
+  std::uint64_t model_id = 0;  ///< the Model this Data was made for
+  std::uint64_t task_id = 0;   ///< the task (ActuationTpl::id), 0 for a Data of the tree only
+
   std::vector<Transform> oMi;  ///< per link: 0_T_i, the link frame in the base frame
   std::vector<Transform> oMj;  ///< per joint: 0_T_parent * pre * Motion(q), the moving joint frame
   std::vector<Vector6> axis;   ///< per variable: the unit twist of its joint axis, base frame
@@ -115,9 +114,11 @@ template <typename S> struct DataTpl {
   std::vector<Vector6> a;      ///< per link: spatial acceleration, base frame
   std::vector<GroupDataTpl<S>> groups;
   std::vector<LoopReportTpl<S>> loops;
-  std::vector<Vector3> point_position;      ///< per point, base frame
-  std::vector<Vector3> point_velocity;      ///< per point, base frame
-  std::vector<Vector3> point_acceleration;  ///< per point, base frame
+  /// Whether the placements are at a closed configuration: set by solveLoopClosure (true when
+  /// every loop closed), and by updatePlacements (true only for a model without loops). The
+  /// dynamics and the driven Jacobian refuse a Data whose loops are not closed. A caller who
+  /// places a configuration closed by other means (a state read from another program) may set it.
+  bool closed = false;
 
   // Dynamics (dynamics.hpp). Wrenches are (force, moment); `*0` ones take the moment about the
   // base origin, so that they pair with the twists above.
@@ -126,107 +127,84 @@ template <typename S> struct DataTpl {
   std::vector<Vector6> reaction;  ///< per joint: the same, moment about the joint origin, base frame
   VectorXTpl<S> effort;           ///< per variable: the reaction's component along the joint axis
   std::vector<GroupStaticsTpl<S>> statics;
-  /// Per joint: the loops whose cut-joint wrench passes through it, and with which sign.
-  std::vector<std::vector<std::pair<int, int>>> joint_loops;
-  /// Tree joints that no group re-places while closing its loops (placed once the loops are
-  /// closed), in tree order; `place_all_after_closure` when a group's placements read another
-  /// group's unknowns, so that everything is placed again once all groups are closed.
-  std::vector<int> place_rest;
-  bool place_all_after_closure = false;
-  /// Per link: the joints of which it is the child, and those of which it is the parent (the
-  /// wrench balance of each link in computeDynamics).
-  std::vector<std::vector<int>> link_child_joints;
-  std::vector<std::vector<int>> link_parent_joints;
+  /// d/dt (kinetic + potential energy) of the last computeDynamics, and the sum of the magnitudes
+  /// of its terms (for the power self-check).
+  S energy_rate = S(0);
+  S energy_rate_scale = S(0);
 
-  explicit DataTpl(const ModelTpl<S>& model)
-      : oMi(model.links.size(), Transform::Identity()),
+  // Jacobians (jacobians.hpp).
+  MatrixXTpl<S> driven_jacobian;  ///< nv x nd: S, qd = S qd_d (computeDrivenJacobian)
+  MatrixXTpl<S> tree_jacobian;    ///< 6 x nv: workspace of the point and frame Jacobians
+
+  /// A Data for `model` and the task `task`, which must have been made for that model.
+  DataTpl(const ModelTpl<S>& model, const ActuationTpl<S>& task) : DataTpl(model, &task) {}
+
+  /// A Data for the tree kinematics of `model` only (placements, velocities, accelerations,
+  /// tree Jacobians): no task, so nothing that closes loops or needs driven variables.
+  explicit DataTpl(const ModelTpl<S>& model) : DataTpl(model, nullptr) {}
+
+ private:
+  DataTpl(const ModelTpl<S>& model, const ActuationTpl<S>* task)
+      : model_id(model.id),
+        task_id(task ? task->id : 0),
+        oMi(model.links.size(), Transform::Identity()),
         oMj(model.joints.size(), Transform::Identity()),
         axis(model.variables.size(), Vector6::Zero()),
         v(model.links.size(), Vector6::Zero()),
         a(model.links.size(), Vector6::Zero()),
         loops(model.loops.size()),
-        point_position(model.points.size(), Vector3::Zero()),
-        point_velocity(model.points.size(), Vector3::Zero()),
-        point_acceleration(model.points.size(), Vector3::Zero()),
         net0(model.links.size(), Vector6::Zero()),
         joint0(model.joints.size(), Vector6::Zero()),
         reaction(model.joints.size(), Vector6::Zero()),
         effort(VectorXTpl<S>::Zero(model.nv())),
-        joint_loops(model.joints.size()),
-        link_child_joints(model.links.size()),
-        link_parent_joints(model.links.size())
+        driven_jacobian(MatrixXTpl<S>::Zero(model.nv(), task ? task->nd() : 0)),
+        tree_jacobian(MatrixXTpl<S>::Zero(6, model.nv()))
   {
-    for (int j = 0; j < model.njoints(); ++j) {
-      const auto& jt = model.joints[static_cast<std::size_t>(j)];
-      link_child_joints[static_cast<std::size_t>(jt.child)].push_back(j);
-      link_parent_joints[static_cast<std::size_t>(jt.parent)].push_back(j);
+    if (!task) return;
+    if (task->model_id != model.id)
+      detail::throwInvalidArgument("Data", "the task was made for another Model");
+    groups.reserve(task->groups.size());
+    statics.reserve(task->groups.size());
+    for (const auto& g : task->groups) {
+      groups.emplace_back(g.rows(), g.nu(), g.nd());
+      statics.emplace_back(g.nu(), static_cast<int>(g.loops.size()));
     }
-    for (std::size_t l = 0; l < model.loops.size(); ++l) {
-      const auto& loop = model.loops[l];
-      for (std::size_t i = 0; i < loop.joints.size(); ++i)
-        joint_loops[static_cast<std::size_t>(loop.joints[i])].emplace_back(static_cast<int>(l),
-                                                                          loop.signs[i]);
-    }
-    statics.reserve(model.groups.size());
-    for (const auto& g : model.groups) {
-      const int nu = static_cast<int>(g.unknowns.size());
-      const int nl = static_cast<int>(g.loops.size());
-      statics.emplace_back(nu, nl);
-      auto& st = statics.back();
-      for (int u = 0; u < nu; ++u) {
-        const int joint = model.variables[static_cast<std::size_t>(g.unknowns[static_cast<std::size_t>(u)])].joint;
-        for (const auto& [loop, sign] : joint_loops[static_cast<std::size_t>(joint)]) {
-          for (int li = 0; li < nl; ++li)
-            if (g.loops[static_cast<std::size_t>(li)] == loop) st.sign[static_cast<std::size_t>(u * nl + li)] = sign;
-        }
-      }
-    }
-    groups.reserve(model.groups.size());
-    for (const auto& g : model.groups) {
-      groups.emplace_back(g.rows(), static_cast<int>(g.unknowns.size()),
-                          static_cast<int>(g.driven.size()));
-      S scale = S(0);
-      for (int l : g.loops) scale = std::max(scale, model.loops[static_cast<std::size_t>(l)].length_scale);
-      groups.back().scale = scale > S(0) ? scale : S(1);
-    }
-    buildPlacementLists(model);
-  }
-
- private:
-  void buildPlacementLists(const ModelTpl<S>& model)
-  {
-    std::vector<char> covered(model.joints.size(), 0);
-    std::vector<int> group_of_unknown(model.variables.size(), -1);
-    for (std::size_t gi = 0; gi < model.groups.size(); ++gi)
-      for (int var : model.groups[gi].unknowns) group_of_unknown[static_cast<std::size_t>(var)] = static_cast<int>(gi);
-    for (std::size_t gi = 0; gi < model.groups.size(); ++gi) {
-      std::vector<char> need(model.joints.size(), 0);
-      for (int l : model.groups[gi].loops) {
-        const auto& loop = model.loops[static_cast<std::size_t>(l)];
-        for (int link : {loop.parent_link, loop.child_link})
-          while (link != 0) {
-            const int tj = model.links[static_cast<std::size_t>(link)].tree_joint;
-            need[static_cast<std::size_t>(tj)] = 1;
-            link = model.joints[static_cast<std::size_t>(tj)].parent;
-          }
-        groups[gi].place_cut.push_back(loop.cut_joint);
-      }
-      for (int tj : model.tree_order)
-        if (need[static_cast<std::size_t>(tj)]) {
-          groups[gi].place_tree.push_back(tj);
-          covered[static_cast<std::size_t>(tj)] = 1;
-          // A later group's unknown moves this group's loops after they were closed.
-          const auto& jt = model.joints[static_cast<std::size_t>(tj)];
-          for (int var : {jt.var_theta, jt.var_s})
-            if (var >= 0 && group_of_unknown[static_cast<std::size_t>(var)] > static_cast<int>(gi))
-              place_all_after_closure = true;
-        }
-    }
-    for (int tj : model.tree_order)
-      if (!covered[static_cast<std::size_t>(tj)]) place_rest.push_back(tj);
   }
 };
 
 using Data = DataTpl<double>;
+
+namespace detail {
+
+/// Throws unless `data` was made for `model`.
+template <typename S>
+void checkData(const char* function, const ModelTpl<S>& model, const DataTpl<S>& data)
+{
+  if (data.model_id != model.id)
+    throwInvalidArgument(function, "the Data was made for another Model");
+}
+
+/// Throws unless `task` and `data` were made for `model`, and `data` for `task`.
+template <typename S>
+void checkTask(const char* function, const ModelTpl<S>& model, const ActuationTpl<S>& task,
+               const DataTpl<S>& data)
+{
+  if (task.model_id != model.id) throwInvalidArgument(function, "the task was made for another Model");
+  checkData(function, model, data);
+  if (data.task_id != task.id)
+    throwInvalidArgument(function, data.task_id == 0 ? "the Data was made without a task"
+                                                     : "the Data was made for another task");
+}
+
+/// Throws unless `v` has one entry per variable of `model`.
+template <typename S, typename V>
+void checkVariables(const char* function, const char* argument, const ModelTpl<S>& model,
+                    const Eigen::MatrixBase<V>& v)
+{
+  if (v.cols() != 1) checkShape(function, argument, v.rows(), v.cols(), model.nv(), 1);
+  checkSize(function, argument, v.size(), model.nv());
+}
+
+}  // namespace detail
 
 }  // namespace mixedloop

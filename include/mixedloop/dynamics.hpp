@@ -25,7 +25,42 @@
 
 namespace mixedloop {
 
-/// Self-checks of one dynamics step, both relative.
+/// A constant external load on a link: force and moment (about `point`), in the base frame, or in
+/// the link's frame when `in_link_frame`; `point` is in the link's frame (the run configuration's
+/// `loads`).
+template <typename S> struct LoadTpl {
+  int link = 0;
+  Vector3Tpl<S> point = Vector3Tpl<S>::Zero();
+  Vector3Tpl<S> force = Vector3Tpl<S>::Zero();
+  Vector3Tpl<S> moment = Vector3Tpl<S>::Zero();
+  bool in_link_frame = false;
+
+  template <typename T> LoadTpl<T> cast() const
+  {
+    return {link, point.template cast<T>(), force.template cast<T>(), moment.template cast<T>(),
+            in_link_frame};
+  }
+};
+
+using Load = LoadTpl<double>;
+
+/// Checks loads against a model: an existing link other than the ground, finite values. Throws
+/// ModelError(Entity::Load, i) naming load i.
+template <typename S> void checkLoads(const ModelTpl<S>& model, const std::vector<LoadTpl<S>>& loads)
+{
+  for (std::size_t i = 0; i < loads.size(); ++i) {
+    const auto& l = loads[i];
+    const int index = static_cast<int>(i);
+    if (l.link < 0 || l.link >= model.nlinks())
+      detail::throwModelError(Entity::Load, index, "no link " + std::to_string(l.link));
+    if (l.link == 0) detail::throwModelError(Entity::Load, index, "a load on the ground link has no effect");
+    if (!l.point.allFinite() || !l.force.allFinite() || !l.moment.allFinite())
+      detail::throwModelError(Entity::Load, index, "load values are not finite");
+  }
+}
+
+/// Self-checks of one dynamics step, both relative. They are consistency checks of the solve
+/// (the same equations evaluated another way), not validations against an independent result.
 template <typename S> struct DynamicsReportTpl {
   /// Largest force / moment imbalance over the links (joint wrenches + gravity + loads against the
   /// rate of change of momentum), relative to the largest wrench involved.
@@ -107,24 +142,29 @@ template <typename S> Vector6Tpl<S> shiftMoment(const Vector6Tpl<S>& w0, const V
 
 }  // namespace detail
 
-/// Inverse dynamics of one step. Needs analyzeKinematics of the same step (placements, twists, link
-/// velocities and accelerations). Reads qd for the power check; fills data.net0, data.joint0,
-/// data.reaction (moment about each joint's origin, base frame) and data.effort (per variable).
-template <typename S, typename VecQd>
-DynamicsReportTpl<S> computeDynamics(const ModelTpl<S>& model, DataTpl<S>& data,
-                                     const Eigen::MatrixBase<VecQd>& qd)
+namespace detail {
+
+/// Per link, net0 = inertial wrench - gravity - loads; the energy rates into data.
+template <typename S>
+void linkNetWrenches(const ModelTpl<S>& model, DataTpl<S>& data, const std::vector<LoadTpl<S>>& loads)
 {
-  // Newton-Euler backward pass over the tree, without the cut-joint wrenches: W0_j is what joint j
-  // must transmit to move everything beyond it.
   S de = S(0), de_scale = S(0);  // d/dt (kinetic + potential energy), and its scale
   for (int l = 1; l < model.nlinks(); ++l) {
-    detail::EnergyRateTpl<S> rate;
-    data.net0[static_cast<std::size_t>(l)] = detail::linkNetWrench(model, data, l, &rate);
+    EnergyRateTpl<S> rate;
+    data.net0[static_cast<std::size_t>(l)] = linkNetWrench(model, data, l, &rate);
     de += rate.kin_lin + rate.kin_rot + rate.pot;
     de_scale += std::abs(rate.kin_lin) + std::abs(rate.kin_rot) + std::abs(rate.pot);
   }
-  for (const auto& load : model.loads)
-    data.net0[static_cast<std::size_t>(load.link)] -= detail::loadWrench(load, data.oMi[static_cast<std::size_t>(load.link)]);
+  data.energy_rate = de;
+  data.energy_rate_scale = de_scale;
+  for (const auto& load : loads)
+    data.net0[static_cast<std::size_t>(load.link)] -= loadWrench(load, data.oMi[static_cast<std::size_t>(load.link)]);
+}
+
+/// Newton-Euler backward pass over the tree, without the cut-joint wrenches: W0_j is what tree
+/// joint j must transmit to move everything beyond it.
+template <typename S> void treeBackwardPass(const ModelTpl<S>& model, DataTpl<S>& data)
+{
   for (int l = 1; l < model.nlinks(); ++l) {
     const int tj = model.links[static_cast<std::size_t>(l)].tree_joint;
     data.joint0[static_cast<std::size_t>(tj)] = data.net0[static_cast<std::size_t>(l)];
@@ -136,51 +176,75 @@ DynamicsReportTpl<S> computeDynamics(const ModelTpl<S>& model, DataTpl<S>& data,
       data.joint0[static_cast<std::size_t>(ptj)] += data.joint0[static_cast<std::size_t>(*it)];
     }
   }
+}
 
-  // Statics of the loops: passive variables carry no effort.
-  for (std::size_t gi = 0; gi < model.groups.size(); ++gi) {
-    const LoopGroup& mg = model.groups[gi];
-    GroupStaticsTpl<S>& st = data.statics[gi];
-    const S scale = data.groups[gi].scale;
-    const int nl = static_cast<int>(mg.loops.size());
-    for (std::size_t u = 0; u < mg.unknowns.size(); ++u) {
-      const int var = mg.unknowns[u];
-      const int joint = model.variables[static_cast<std::size_t>(var)].joint;
-      const Vector6Tpl<S>& xi = data.axis[static_cast<std::size_t>(var)];
-      const auto& jt = model.joints[static_cast<std::size_t>(joint)];
-      st.b.coeffRef(static_cast<Eigen::Index>(u)) =
-          jt.cut ? S(0) : -xi.dot(data.joint0[static_cast<std::size_t>(joint)]);
-      for (int li = 0; li < nl; ++li) {
-        const int sign = st.sign[u * static_cast<std::size_t>(nl) + static_cast<std::size_t>(li)];
-        auto col = st.At.col(static_cast<Eigen::Index>(u)).template segment<6>(6 * li);
-        if (sign == 0) {
-          col.setZero();
-          continue;
-        }
-        const int cut = model.loops[static_cast<std::size_t>(mg.loops[static_cast<std::size_t>(li)])].cut_joint;
-        const Vector3Tpl<S> o = data.oMj[static_cast<std::size_t>(cut)].translation();
-        // xi . (f, L m + o x f) = (v + w x o) . f + L w . m
-        col.template head<3>() = S(sign) * (xi.template head<3>() + xi.template tail<3>().cross(o));
-        col.template tail<3>() = S(sign) * scale * xi.template tail<3>();
-      }
-    }
-    if (st.At.cols() > 0) {
-      st.qr.compute(st.At);
-      detail::minNormSolveInPlace(st.qr, st.b, st.w);
-    } else {
-      st.w.setZero();
-    }
+/// Statics of one loop group: the cut-joint wrenches for which its passive variables carry no
+/// effort, A w = b, minimum norm; written into data.joint0 of the cut joints.
+template <typename S>
+void solveGroupStatics(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, DataTpl<S>& data,
+                       GroupStaticsTpl<S>& st)
+{
+  const S scale = mg.scale;
+  const int nl = static_cast<int>(mg.loops.size());
+  for (std::size_t u = 0; u < mg.unknowns.size(); ++u) {
+    const int var = mg.unknowns[u];
+    const int joint = model.variables[static_cast<std::size_t>(var)].joint;
+    const Vector6Tpl<S>& xi = data.axis[static_cast<std::size_t>(var)];
+    const auto& jt = model.joints[static_cast<std::size_t>(joint)];
+    st.b.coeffRef(static_cast<Eigen::Index>(u)) =
+        jt.cut ? S(0) : -xi.dot(data.joint0[static_cast<std::size_t>(joint)]);
     for (int li = 0; li < nl; ++li) {
+      const int sign = mg.statics_sign[u * static_cast<std::size_t>(nl) + static_cast<std::size_t>(li)];
+      auto col = st.At.col(static_cast<Eigen::Index>(u)).template segment<6>(6 * li);
+      if (sign == 0) {
+        col.setZero();
+        continue;
+      }
       const int cut = model.loops[static_cast<std::size_t>(mg.loops[static_cast<std::size_t>(li)])].cut_joint;
       const Vector3Tpl<S> o = data.oMj[static_cast<std::size_t>(cut)].translation();
-      Vector6Tpl<S>& w0 = data.joint0[static_cast<std::size_t>(cut)];
-      w0.template head<3>() = st.w.template segment<3>(6 * li);
-      w0.template tail<3>() = scale * st.w.template segment<3>(6 * li + 3) + o.cross(w0.template head<3>());
+      // xi . (f, L m + o x f) = (v + w x o) . f + L w . m
+      col.template head<3>() = S(sign) * (xi.template head<3>() + xi.template tail<3>().cross(o));
+      col.template tail<3>() = S(sign) * scale * xi.template tail<3>();
     }
   }
+  if (st.At.cols() > 0) {
+    st.qr.compute(st.At);
+    minNormSolveInPlace(st.qr, st.b, st.w);
+  } else {
+    st.w.setZero();
+  }
+  for (int li = 0; li < nl; ++li) {
+    const int cut = model.loops[static_cast<std::size_t>(mg.loops[static_cast<std::size_t>(li)])].cut_joint;
+    const Vector3Tpl<S> o = data.oMj[static_cast<std::size_t>(cut)].translation();
+    Vector6Tpl<S>& w0 = data.joint0[static_cast<std::size_t>(cut)];
+    w0.template head<3>() = st.w.template segment<3>(6 * li);
+    w0.template tail<3>() = scale * st.w.template segment<3>(6 * li + 3) + o.cross(w0.template head<3>());
+  }
+}
+
+}  // namespace detail
+
+/// Inverse dynamics of one step. Needs analyzeKinematics of the same step (placements, twists,
+/// link velocities and accelerations) to have closed the loops: a Data whose loops are not closed
+/// is refused with std::invalid_argument. Fills data.net0, data.joint0, data.reaction (moment
+/// about each joint's origin, base frame), data.effort (per variable; zero for the unknowns) and
+/// data.energy_rate.
+template <typename S>
+void computeDynamics(const ModelTpl<S>& model, const ActuationTpl<S>& task, DataTpl<S>& data,
+                     const std::vector<LoadTpl<S>>& loads = {})
+{
+  detail::checkTask("computeDynamics", model, task, data);
+  if (!data.closed)
+    detail::throwInvalidArgument("computeDynamics", "the loops of this Data are not closed (the last "
+                                                    "solveLoopClosure failed, or was not called)");
+  for (const auto& load : loads) detail::checkIndex("computeDynamics", "load link", load.link, model.nlinks());
+  detail::linkNetWrenches(model, data, loads);
+  detail::treeBackwardPass(model, data);
+  for (std::size_t gi = 0; gi < task.groups.size(); ++gi)
+    detail::solveGroupStatics(model, task.groups[gi], data, data.statics[gi]);
   // Add the cut-joint wrenches along the tree paths of their loops.
   for (int ji : model.tree_order)
-    for (const auto& [loop, sign] : data.joint_loops[static_cast<std::size_t>(ji)])
+    for (const auto& [loop, sign] : model.joints[static_cast<std::size_t>(ji)].loops)
       data.joint0[static_cast<std::size_t>(ji)] +=
           S(sign) * data.joint0[static_cast<std::size_t>(model.loops[static_cast<std::size_t>(loop)].cut_joint)];
 
@@ -192,16 +256,27 @@ DynamicsReportTpl<S> computeDynamics(const ModelTpl<S>& model, DataTpl<S>& data,
   for (int j = 0; j < model.njoints(); ++j)
     data.reaction[static_cast<std::size_t>(j)] =
         detail::shiftMoment<S>(data.joint0[static_cast<std::size_t>(j)], detail::jointOrigin(model, data, j));
+}
 
-  // Self-checks. Link balance, moments about each link's origin: the wrench of every joint on the
-  // link (+ as child, - as parent) must equal net0 (inertial minus gravity and loads).
+/// The self-checks of the last computeDynamics (consistency checks, DynamicsReportTpl): the
+/// wrench balance of every link, and the power balance with the joint rates qd and the same loads.
+template <typename S, typename VecQd>
+DynamicsReportTpl<S> checkDynamics(const ModelTpl<S>& model, const ActuationTpl<S>& task,
+                                   const DataTpl<S>& data, const Eigen::MatrixBase<VecQd>& qd,
+                                   const std::vector<LoadTpl<S>>& loads = {})
+{
+  detail::checkTask("checkDynamics", model, task, data);
+  detail::checkVariables("checkDynamics", "qd", model, qd);
+  // Link balance, moments about each link's origin: the wrench of every joint on the link (+ as
+  // child, - as parent) must equal net0 (inertial minus gravity and loads).
   DynamicsReportTpl<S> report;
   S worst = S(0), biggest = S(0);
   for (int l = 1; l < model.nlinks(); ++l) {
+    const auto& link = model.links[static_cast<std::size_t>(l)];
     Vector6Tpl<S> r = -data.net0[static_cast<std::size_t>(l)];
     biggest = std::max(biggest, data.net0[static_cast<std::size_t>(l)].norm());
-    for (int j : data.link_child_joints[static_cast<std::size_t>(l)]) r += data.joint0[static_cast<std::size_t>(j)];
-    for (int j : data.link_parent_joints[static_cast<std::size_t>(l)]) r -= data.joint0[static_cast<std::size_t>(j)];
+    for (int j : link.child_joints) r += data.joint0[static_cast<std::size_t>(j)];
+    for (int j : link.parent_joints) r -= data.joint0[static_cast<std::size_t>(j)];
     const Vector3Tpl<S> o = data.oMi[static_cast<std::size_t>(l)].translation();
     worst = std::max(worst, detail::shiftMoment<S>(r, o).norm());
   }
@@ -215,14 +290,14 @@ DynamicsReportTpl<S> computeDynamics(const ModelTpl<S>& model, DataTpl<S>& data,
     p_in += p;
     p_scale += std::abs(p);
   }
-  for (const auto& load : model.loads) {
+  for (const auto& load : loads) {
     const auto l = static_cast<std::size_t>(load.link);
     const S p = detail::loadWrench(load, data.oMi[l]).dot(data.v[l]);
     p_in += p;
     p_scale += std::abs(p);
   }
-  p_scale += de_scale;
-  const S residual = std::abs(p_in - de);
+  p_scale += data.energy_rate_scale;
+  const S residual = std::abs(p_in - data.energy_rate);
   report.power_residual = p_scale > S(0) ? residual / p_scale : residual;
   return report;
 }
@@ -235,16 +310,18 @@ struct IndeterminateComponents {
 };
 
 /// The statically indeterminate components of every loop's cut-joint wrench at the current
-/// configuration (needs updatePlacements; not on the hot path).
+/// configuration (needs the placements, e.g. a solveLoopClosure; not on the hot path).
 template <typename S>
 std::vector<IndeterminateComponents> staticIndeterminacy(const ModelTpl<S>& model,
+                                                         const ActuationTpl<S>& task,
                                                          const DataTpl<S>& data, S tolerance = S(1e-9))
 {
+  detail::checkTask("staticIndeterminacy", model, task, data);
   std::vector<IndeterminateComponents> out;
   static const char* names[6] = {"fx", "fy", "fz", "mx", "my", "mz"};
-  for (std::size_t gi = 0; gi < model.groups.size(); ++gi) {
-    const LoopGroup& mg = model.groups[gi];
-    const S scale = data.groups[gi].scale;
+  for (std::size_t gi = 0; gi < task.groups.size(); ++gi) {
+    const LoopGroupTpl<S>& mg = task.groups[gi];
+    const S scale = mg.scale;
     const int nl = static_cast<int>(mg.loops.size());
     const int nu = static_cast<int>(mg.unknowns.size());
     // A in the cut joints' own frames: rows = passive variables, columns = (f, m / L) per loop.
@@ -253,7 +330,7 @@ std::vector<IndeterminateComponents> staticIndeterminacy(const ModelTpl<S>& mode
       const int var = mg.unknowns[static_cast<std::size_t>(u)];
       const int joint = model.variables[static_cast<std::size_t>(var)].joint;
       const Vector6Tpl<S>& xi = data.axis[static_cast<std::size_t>(var)];
-      for (const auto& [loop, sign] : data.joint_loops[static_cast<std::size_t>(joint)]) {
+      for (const auto& [loop, sign] : model.joints[static_cast<std::size_t>(joint)].loops) {
         int li = 0;
         while (li < nl && mg.loops[static_cast<std::size_t>(li)] != loop) ++li;
         if (li == nl) continue;

@@ -1,13 +1,10 @@
 #pragma once
-// The compiled part of the library: run configurations (JSON schema "mlrobot": 1, robots inline
-// or from URDF), the step tables (CSV), and the step loop that joins them. Everything here works in
-// double. Errors in files throw InputError whose message is "FILE: element: what".
+// mixedloop::io, the compiled part of the library: run configurations (JSON schema "mlrobot": 1,
+// robots inline or from URDF), the step tables (CSV, tables.hpp), and the step loop that joins
+// them. Everything here works in double. Errors in files throw InputError whose message is
+// "FILE: element: what".
 
-#include <mixedloop/data.hpp>
-#include <mixedloop/loop_closure.hpp>
-#include <mixedloop/model.hpp>
-#include <mixedloop/model_builder.hpp>
-#include <mixedloop/motion.hpp>
+#include <mixedloop/mixedloop.hpp>
 
 #include <iosfwd>
 #include <string>
@@ -25,13 +22,18 @@ struct Units {
   double toRadians() const { return angle == AngleUnit::Degree ? 3.14159265358979323846 / 180.0 : 1.0; }
 };
 
-/// Everything `mlrobot run` needs, validated.
+/// Everything `mlrobot run` needs, validated: the mechanism, the task (which joints
+/// `motion.driven` drives), and what belongs to the run rather than to the mechanism (points of
+/// interest, loads, the motion, estimates, output and solver settings).
 struct RunConfig {
   std::string path;  ///< the configuration file, as given
   std::string name;
   Units units;
   Model model;
-  std::vector<DrivenMotion> motion;  ///< radians / lengths
+  Actuation actuation;               ///< made for `model` from motion.driven
+  std::vector<Point> points;         ///< points of interest (links of `model`)
+  std::vector<Load> loads;           ///< constant loads (links of `model`)
+  std::vector<DrivenMotion> motion;  ///< radians / lengths, one entry per driven variable
   int steps = 1;
   VectorX q_start;  ///< size nv: step-1 estimates of the unknowns (zero by default)
   SolverSettings solver;
@@ -50,9 +52,13 @@ RunConfig parseRunConfig(const std::string& json_text, const std::string& path,
 /// builder whose ground is the URDF's root link. Throws InputError naming the file and element.
 ModelBuilder loadUrdfBuilder(const std::string& urdf_path);
 
-/// The mobility check of DESIGN.md section 2 at the start of the run (the estimates with the
-/// step-1 driven values); `message` (if given) receives "ok" or what is wrong, naming the loops,
-/// the numbers of unknowns and the ranks.
+/// Reads a URDF robot into a Model. Throws InputError naming the file and element.
+Model loadUrdfModel(const std::string& urdf_path);
+
+/// The mobility check of DESIGN.md section 2 at the start of the run: the loops are first closed
+/// from the estimates with the step-1 driven values, then the ranks are taken where the closure
+/// ended. `message` (if given) receives "ok" or what is wrong, naming the loops, the numbers of
+/// unknowns and the ranks.
 MobilityReport checkStartMobility(const RunConfig& config, std::string* message = nullptr);
 
 /// Human-readable topology: tree, loops, driven and unknown variables, mobility (`mlrobot check`).
@@ -69,6 +75,8 @@ struct RunOutcome {
 };
 
 /// Runs every step and writes the step tables into `output_directory` (created if missing).
+/// Throws std::invalid_argument for a configuration whose parts do not fit together (a hand-made
+/// RunConfig: sizes, a task of another model, names out of range).
 /// A mobility failure throws InputError (invalid input); a numerical failure stops the run, keeps
 /// the complete steps before it and is reported in the outcome.
 RunOutcome runAnalysis(const RunConfig& config, const std::string& output_directory);

@@ -1,11 +1,14 @@
 #pragma once
 // Forward kinematics of the spanning tree: link placements (thesis eq. 32-33), spatial velocities
 // and accelerations of the links (the thesis's dT/dt and d2T/dt2, eq. 35-41, in twist form), and
-// the position, velocity and acceleration of points of interest (eq. 32-38).
+// the position, velocity and acceleration of points on links (eq. 32-38). These read the Model
+// only, not a task: a Data of the tree alone (DataTpl(model)) serves them.
 
 #include <mixedloop/data.hpp>
+#include <mixedloop/errors.hpp>
 
-#include <cassert>
+#include <string>
+
 
 namespace mixedloop {
 
@@ -129,21 +132,35 @@ inline void placeTreeJoint(const ModelTpl<S>& model, DataTpl<S>& data,
 
 }  // namespace detail
 
+namespace detail {
+template <typename S, typename VecQ>
+void placeAll(const ModelTpl<S>& model, DataTpl<S>& data, const Eigen::MatrixBase<VecQ>& q)
+{
+  data.oMi[0].setIdentity();
+  for (int ji : model.tree_order) placeTreeJoint(model, data, q, ji);
+  for (const auto& loop : model.loops) placeJoint(model, data, q, loop.cut_joint);
+}
+}  // namespace detail
+
 /// Reads q; fills data.oMi (every link), data.oMj (every joint, cut joints included) and
-/// data.axis (the base-frame unit twist of every variable).
+/// data.axis (the base-frame unit twist of every variable). q is taken as it is: the loops are
+/// closed only if q closes them (`data.closed` is set only for a model without loops; use
+/// solveLoopClosure to close them).
 template <typename S, typename VecQ>
 void updatePlacements(const ModelTpl<S>& model, DataTpl<S>& data, const Eigen::MatrixBase<VecQ>& q)
 {
-  assert(q.size() == model.nv());
-  data.oMi[0].setIdentity();
-  for (int ji : model.tree_order) detail::placeTreeJoint(model, data, q, ji);
-  for (const auto& loop : model.loops) detail::placeJoint(model, data, q, loop.cut_joint);
+  detail::checkData("updatePlacements", model, data);
+  detail::checkVariables("updatePlacements", "q", model, q);
+  detail::placeAll(model, data, q);
+  data.closed = model.loops.empty();
 }
 
 /// Reads qd and data.axis; fills data.v: V_child = V_parent + sum(axis * qd).
 template <typename S, typename VecQ>
 void updateVelocities(const ModelTpl<S>& model, DataTpl<S>& data, const Eigen::MatrixBase<VecQ>& qd)
 {
+  detail::checkData("updateVelocities", model, data);
+  detail::checkVariables("updateVelocities", "qd", model, qd);
   data.v[0].setZero();
   for (int ji : model.tree_order) {
     const auto& j = model.joints[static_cast<std::size_t>(ji)];
@@ -160,6 +177,9 @@ template <typename S, typename VecQ, typename VecQdd>
 void updateAccelerations(const ModelTpl<S>& model, DataTpl<S>& data,
                          const Eigen::MatrixBase<VecQ>& qd, const Eigen::MatrixBase<VecQdd>& qdd)
 {
+  detail::checkData("updateAccelerations", model, data);
+  detail::checkVariables("updateAccelerations", "qd", model, qd);
+  detail::checkVariables("updateAccelerations", "qdd", model, qdd);
   data.a[0].setZero();
   for (int ji : model.tree_order) {
     const auto& j = model.joints[static_cast<std::size_t>(ji)];
@@ -190,29 +210,77 @@ Vector3Tpl<S> pointAcceleration(const Vector6Tpl<S>& v, const Vector6Tpl<S>& a,
   return a.template head<3>() + a.template tail<3>().cross(x) + v.template tail<3>().cross(vx);
 }
 
-/// Reads data.oMi, data.v, data.a; fills the position, velocity and acceleration of every point.
-template <typename S> void updatePoints(const ModelTpl<S>& model, DataTpl<S>& data)
+/// A point of interest, `position` in the frame of `link` (the run configuration's `points`).
+template <typename S> struct PointTpl {
+  std::string name;
+  int link = 0;
+  Vector3Tpl<S> position = Vector3Tpl<S>::Zero();
+
+  template <typename T> PointTpl<T> cast() const { return {name, link, position.template cast<T>()}; }
+};
+
+/// Position, velocity and acceleration of a point, base frame.
+template <typename S> struct PointStateTpl {
+  Vector3Tpl<S> position = Vector3Tpl<S>::Zero();
+  Vector3Tpl<S> velocity = Vector3Tpl<S>::Zero();
+  Vector3Tpl<S> acceleration = Vector3Tpl<S>::Zero();
+};
+
+using Point = PointTpl<double>;
+using PointState = PointStateTpl<double>;
+
+/// The material point of `link` at `position` (in the link's frame): its position, velocity and
+/// acceleration in the base frame. Reads data.oMi, data.v, data.a (thesis eq. 32-38).
+template <typename S>
+PointStateTpl<S> pointState(const ModelTpl<S>& model, const DataTpl<S>& data, int link,
+                            const NonDeduced<Vector3Tpl<S>>& position)
 {
-  for (std::size_t i = 0; i < model.points.size(); ++i) {
-    const auto& p = model.points[i];
-    const auto l = static_cast<std::size_t>(p.link);
-    const Vector3Tpl<S> x = data.oMi[l] * p.position;
-    const Vector3Tpl<S> vx = pointVelocity<S>(data.v[l], x);
-    data.point_position[i] = x;
-    data.point_velocity[i] = vx;
-    data.point_acceleration[i] = pointAcceleration<S>(data.v[l], data.a[l], x, vx);
+  detail::checkData("pointState", model, data);
+  detail::checkIndex("pointState", "link", link, model.nlinks());
+  const auto l = static_cast<std::size_t>(link);
+  PointStateTpl<S> p;
+  p.position = data.oMi[l] * position;
+  p.velocity = pointVelocity<S>(data.v[l], p.position);
+  p.acceleration = pointAcceleration<S>(data.v[l], data.a[l], p.position, p.velocity);
+  return p;
+}
+
+/// Checks points of interest against a model: non-empty, unique names, existing links, finite
+/// positions. Throws ModelError(Entity::Point, i) naming point i.
+template <typename S> void checkPoints(const ModelTpl<S>& model, const std::vector<PointTpl<S>>& points)
+{
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto& p = points[i];
+    const int index = static_cast<int>(i);
+    if (p.name.empty()) detail::throwModelError(Entity::Point, index, "point name is empty");
+    for (std::size_t k = 0; k < i; ++k)
+      if (points[k].name == p.name)
+        detail::throwModelError(Entity::Point, index, "duplicate point name '" + p.name + "'");
+    if (p.link < 0 || p.link >= model.nlinks())
+      detail::throwModelError(Entity::Point, index, "point '" + p.name + "': no link " + std::to_string(p.link));
+    if (!p.position.allFinite())
+      detail::throwModelError(Entity::Point, index, "point '" + p.name + "': position not finite");
   }
+}
+
+/// The same for a point of interest.
+template <typename S>
+PointStateTpl<S> pointState(const ModelTpl<S>& model, const DataTpl<S>& data, const PointTpl<S>& point)
+{
+  return pointState(model, data, point.link, point.position);
 }
 
 /// Angular velocity of a link in the base frame.
 template <typename S> Vector3Tpl<S> angularVelocity(const DataTpl<S>& data, int link)
 {
+  detail::checkIndex("angularVelocity", "link", link, static_cast<long long>(data.v.size()));
   return data.v[static_cast<std::size_t>(link)].template tail<3>();
 }
 
 /// Angular acceleration of a link in the base frame.
 template <typename S> Vector3Tpl<S> angularAcceleration(const DataTpl<S>& data, int link)
 {
+  detail::checkIndex("angularAcceleration", "link", link, static_cast<long long>(data.a.size()));
   return data.a[static_cast<std::size_t>(link)].template tail<3>();
 }
 

@@ -11,11 +11,9 @@
 // J_u qdd_u = -J_d qdd_d - b, with b = sum of +-[V_parent(j), xi_j] qd_j (the velocity-product
 // terms of the twice differentiated loop equation).
 
+#include <mixedloop/actuation.hpp>
 #include <mixedloop/kinematics.hpp>
 
-#include <Eigen/QR>
-
-#include <cassert>
 #include <limits>
 
 namespace mixedloop {
@@ -45,7 +43,7 @@ namespace detail {
 
 /// Residual of one loop into rows [6 li, 6 li + 6) of g.rhs (scaled); returns its unscaled norm.
 template <typename S>
-S loopResidual(const ModelTpl<S>& model, const DataTpl<S>& data, const LoopTpl<S>& loop,
+S loopResidual(const ModelTpl<S>& model, const DataTpl<S>& data, const LoopTpl<S>& loop, S scale,
                GroupDataTpl<S>& g, int li)
 {
   const auto& cut = model.joints[static_cast<std::size_t>(loop.cut_joint)];
@@ -54,20 +52,33 @@ S loopResidual(const ModelTpl<S>& model, const DataTpl<S>& data, const LoopTpl<S
   const TransformTpl<S> e = data.oMi[static_cast<std::size_t>(loop.child_link)].inverse() * closing;
   const Vector3Tpl<S> t = e.translation();
   const Vector3Tpl<S> w = spatial::logSO3<S>(e.linear());
-  g.rhs.template segment<3>(6 * li) = t / g.scale;
+  g.rhs.template segment<3>(6 * li) = t / scale;
   g.rhs.template segment<3>(6 * li + 3) = w;
-  return std::sqrt(t.squaredNorm() + g.scale * g.scale * w.squaredNorm());
+  return std::sqrt(t.squaredNorm() + scale * scale * w.squaredNorm());
 }
 
 /// Scaled loop-frame column of variable `var` with sign `sign`, from a base-frame twist.
 template <typename S>
-Vector6Tpl<S> loopColumn(const ModelTpl<S>& model, const TransformTpl<S>& k_T_0,
-                         const GroupDataTpl<S>& g, int var, int sign, const Vector6Tpl<S>& xi)
+Vector6Tpl<S> loopColumn(const ModelTpl<S>& model, const TransformTpl<S>& k_T_0, S scale, int var,
+                         int sign, const Vector6Tpl<S>& xi)
 {
   Vector6Tpl<S> col = spatial::adjoint<S>(k_T_0, xi) * S(sign);
-  col.template head<3>() /= g.scale;
-  if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) col *= g.scale;
+  col.template head<3>() /= scale;
+  if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) col *= scale;
   return col;
+}
+
+/// A variable's value (or rate) in the scaled system of a group of length scale L: a distance
+/// divided by L, an angle as it is.
+template <typename S> S toScaled(const ModelTpl<S>& model, int var, S scale, S x)
+{
+  return model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S ? x / scale : x;
+}
+
+/// The inverse of toScaled.
+template <typename S> S fromScaled(const ModelTpl<S>& model, int var, S scale, S x)
+{
+  return model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S ? x * scale : x;
 }
 
 template <typename V> int indexIn(const V& v, int x)
@@ -77,12 +88,11 @@ template <typename V> int indexIn(const V& v, int x)
   return -1;
 }
 
-/// Fills g.Ju and g.Jd of group gi from data.oMi and data.axis.
+/// Fills g.Ju and g.Jd of group mg from data.oMi and data.axis.
 template <typename S>
-void buildGroupJacobian(const ModelTpl<S>& model, const DataTpl<S>& data, int gi,
-                        GroupDataTpl<S>& g)
+void buildGroupJacobian(const ModelTpl<S>& model, const ActuationTpl<S>& task,
+                        const LoopGroupTpl<S>& mg, const DataTpl<S>& data, GroupDataTpl<S>& g)
 {
-  const LoopGroup& mg = model.groups[static_cast<std::size_t>(gi)];
   g.Ju.setZero();
   g.Jd.setZero();
   for (std::size_t li = 0; li < mg.loops.size(); ++li) {
@@ -90,10 +100,9 @@ void buildGroupJacobian(const ModelTpl<S>& model, const DataTpl<S>& data, int gi
     const TransformTpl<S> k_T_0 = data.oMi[static_cast<std::size_t>(loop.child_link)].inverse();
     for (std::size_t vi = 0; vi < loop.variables.size(); ++vi) {
       const int var = loop.variables[vi];
-      const Vector6Tpl<S> col = loopColumn(model, k_T_0, g, var, loop.variable_signs[vi],
+      const Vector6Tpl<S> col = loopColumn(model, k_T_0, mg.scale, var, loop.variable_signs[vi],
                                            data.axis[static_cast<std::size_t>(var)]);
-      const auto& mv = model.variables[static_cast<std::size_t>(var)];
-      if (mv.driven)
+      if (task.isDriven(var))
         g.Jd.col(indexIn(mg.driven, var)).template segment<6>(6 * static_cast<Eigen::Index>(li)) += col;
       else
         g.Ju.col(indexIn(mg.unknowns, var)).template segment<6>(6 * static_cast<Eigen::Index>(li)) += col;
@@ -206,31 +215,30 @@ namespace detail {
 /// Re-places what group g's loop equations read (see GroupDataTpl::place_tree).
 template <typename S, typename VecQ>
 void placeGroup(const ModelTpl<S>& model, DataTpl<S>& data, const Eigen::MatrixBase<VecQ>& q,
-                const GroupDataTpl<S>& g)
+                const LoopGroupTpl<S>& mg)
 {
-  for (int ji : g.place_tree) placeTreeJoint(model, data, q, ji);
-  for (int ji : g.place_cut) placeJoint(model, data, q, ji);
+  for (int ji : mg.place_tree) placeTreeJoint(model, data, q, ji);
+  for (int ji : mg.place_cut) placeJoint(model, data, q, ji);
 }
 
-/// First-order predictor of a warm start: when the unknowns in q are still the group's last
-/// solution (the caller has not put estimates in their place), moves them along the solution
-/// curve by the change of the driven values, dq_u = -J_u^+ J_d dq_d, on the last step's Jacobian
-/// and factorization (the loop velocity solve with dq_d for qd_d). Newton then starts from a
-/// residual of second order in the step. Returns whether it moved q.
+/// First-order predictor of a warm start: the unknowns start from the group's last solution,
+/// moved along the solution curve by the change of the driven values, dq_u = -J_u^+ J_d dq_d, on
+/// the last step's Jacobian and factorization (the loop velocity solve with dq_d for qd_d).
+/// Newton then starts from a residual of second order in the step. Writes the start into the
+/// unknown entries of q; returns whether the prediction moved it off the last solution.
 template <typename S, typename VecQ>
-bool predictUnknowns(const ModelTpl<S>& model, const LoopGroup& mg, GroupDataTpl<S>& g,
+bool predictUnknowns(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, GroupDataTpl<S>& g,
                      Eigen::MatrixBase<VecQ>& q)
 {
-  if (!g.warm || mg.unknowns.empty()) return false;
   for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui)
-    if (q[mg.unknowns[ui]] != g.last_unknown.coeff(static_cast<Eigen::Index>(ui))) return false;
+    q[mg.unknowns[ui]] = g.last_unknown.coeff(static_cast<Eigen::Index>(ui));
+  if (mg.unknowns.empty()) return false;
   bool moved = false;
   for (std::size_t di = 0; di < mg.driven.size(); ++di) {
     const int var = mg.driven[di];
-    S d = q[var] - g.last_driven.coeff(static_cast<Eigen::Index>(di));
+    const S d = q[var] - g.last_driven.coeff(static_cast<Eigen::Index>(di));
     moved = moved || d != S(0);
-    if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) d /= g.scale;
-    g.xd.coeffRef(static_cast<Eigen::Index>(di)) = d;
+    g.xd.coeffRef(static_cast<Eigen::Index>(di)) = toScaled(model, var, mg.scale, d);
   }
   if (!moved) return false;
   g.rhs.noalias() = -g.Jd * g.xd;
@@ -240,96 +248,142 @@ bool predictUnknowns(const ModelTpl<S>& model, const LoopGroup& mg, GroupDataTpl
   if (!(g.x.cwiseAbs().maxCoeff() <= S(0.1))) return false;
   for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
     const int var = mg.unknowns[ui];
-    S dq = g.x.coeff(static_cast<Eigen::Index>(ui));
-    if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) dq *= g.scale;
-    q[var] += dq;
+    q[var] += fromScaled(model, var, mg.scale, g.x.coeff(static_cast<Eigen::Index>(ui)));
   }
   return true;
 }
 
+/// Stagnation: a Newton step (on the Jacobian at this q) of a few units in the last place of
+/// every unknown cannot lower the residual further; it is then at the resolution of q itself
+/// (large unwrapped angles, where eps |q| exceeds the tolerance). That counts as closed if the
+/// residual is within a small multiple of that resolution; otherwise the iteration goes on to its
+/// limit (a loop that cannot close). `step` is the scaled Newton step in g.x.
+template <typename S, typename VecQ>
+bool stagnated(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, const GroupDataTpl<S>& g,
+               const Eigen::MatrixBase<VecQ>& q, S scaled_residual)
+{
+  const S eps = std::numeric_limits<S>::epsilon();
+  S resolution = S(1);  // the largest |q| of the loop variables (lengths / L)
+  for (int var : mg.driven)
+    resolution = std::max(resolution, toScaled(model, var, mg.scale, S(std::abs(q[var]))));
+  for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
+    const int var = mg.unknowns[ui];
+    const S qs = toScaled(model, var, mg.scale, S(std::abs(q[var])));
+    if (std::abs(g.x.coeff(static_cast<Eigen::Index>(ui))) > S(8) * eps * std::max(S(1), qs)) return false;
+    resolution = std::max(resolution, qs);
+  }
+  return scaled_residual <= S(100) * eps * resolution;
+}
+
+/// Newton iteration of one group from the start in q; returns whether it converged and leaves
+/// the iteration count in `it`.
+template <typename S, typename VecQ>
+bool closeGroup(const ModelTpl<S>& model, const ActuationTpl<S>& task, const LoopGroupTpl<S>& mg,
+                DataTpl<S>& data, GroupDataTpl<S>& g, Eigen::MatrixBase<VecQ>& q, bool predicted,
+                const SolverSettingsTpl<S>& settings, int& it)
+{
+  for (it = 0;; ++it) {
+    placeGroup(model, data, q, mg);
+    for (std::size_t li = 0; li < mg.loops.size(); ++li) {
+      const int l = mg.loops[li];
+      data.loops[static_cast<std::size_t>(l)].residual =
+          loopResidual(model, data, model.loops[static_cast<std::size_t>(l)], mg.scale, g, static_cast<int>(li));
+    }
+    const S scaled = g.rhs.norm();
+    if (!(scaled == scaled)) {  // NaN: diverged
+      buildGroupJacobian(model, task, mg, data, g);
+      g.qr.compute(g.Ju);
+      return false;
+    }
+    // A predicted start is accepted as it is only far inside the tolerance: Newton's last
+    // correction lands near machine precision, and so must the corrected prediction.
+    const bool first_predicted = predicted && it == 0 && it < settings.max_iterations;
+    const bool converged =
+        scaled <= settings.tolerance && !(first_predicted && scaled > S(0.01) * settings.tolerance);
+    // After the predictor the residual is of second order in the step: one correction on the
+    // last factorization (J_u of the previous solution) gains as much as a Newton step.
+    const bool chord = first_predicted && !converged && scaled <= S(1e-4);
+    if (!chord) {
+      buildGroupJacobian(model, task, mg, data, g);
+      g.qr.compute(g.Ju);
+    }
+    if (converged) return true;
+    if (it >= settings.max_iterations) return false;
+    g.rhs = -g.rhs;
+    qrSolveInPlace(g.qr, g.rhs, g.x);
+    if (!chord && scaled > settings.tolerance && stagnated(model, mg, g, q, scaled)) return true;
+    for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
+      const int var = mg.unknowns[ui];
+      q[var] += fromScaled(model, var, mg.scale, g.x.coeff(static_cast<Eigen::Index>(ui)));
+    }
+  }
+}
+
+/// The loop velocity or acceleration solve of one group: J_u x_u = -J_d x_d - extra, x = qd or
+/// qdd; reads the driven entries of x, writes the unknown ones. With `extra`, g.rhs must hold
+/// -extra (scaled); without, there is none.
+template <typename S, typename VecX>
+void solveGroupRates(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, GroupDataTpl<S>& g,
+                     Eigen::MatrixBase<VecX>& x, bool extra)
+{
+  for (std::size_t di = 0; di < mg.driven.size(); ++di) {
+    const int var = mg.driven[di];
+    g.xd.coeffRef(static_cast<Eigen::Index>(di)) = toScaled(model, var, mg.scale, S(x[var]));
+  }
+  if (extra)
+    g.rhs.noalias() -= g.Jd * g.xd;
+  else
+    g.rhs.noalias() = -g.Jd * g.xd;
+  qrSolveInPlace(g.qr, g.rhs, g.x);
+  for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
+    const int var = mg.unknowns[ui];
+    x[var] = fromScaled(model, var, mg.scale, g.x.coeff(static_cast<Eigen::Index>(ui)));
+  }
+}
+
+/// Checks of the arguments of the closure, velocity and acceleration solves.
+template <typename S>
+void checkLoopArguments(const char* function, const ModelTpl<S>& model, const ActuationTpl<S>& task,
+                        const DataTpl<S>& data)
+{
+  checkTask(function, model, task, data);
+  if (!data.closed)
+    throwInvalidArgument(function, "the loops of this Data are not closed (call solveLoopClosure, "
+                                   "and check its result, first)");
+}
+
 }  // namespace detail
 
-/// Closes every loop: Newton iteration on the unknown entries of q, starting from the values in
-/// q (the previous step, or the estimates). Reads the driven entries of q; writes the unknown
-/// ones; leaves data.oMi, data.oMj, data.axis at the solution and every group's factorization of
-/// J_u ready for solveLoopVelocity and solveLoopAcceleration. Fills data.loops.
+/// Closes every loop: Newton iteration on the unknown entries of q. Reads the driven entries of
+/// q; writes the unknown ones; leaves data.oMi, data.oMj, data.axis at the solution, every
+/// group's factorization of J_u ready for solveLoopVelocity and solveLoopAcceleration, and
+/// data.closed set when every loop closed. Fills data.loops.
 ///
-/// When q still holds the unknowns of the last closed solution, a first-order predictor moves
-/// them along the solution curve first, and the first correction reuses the last factorization
-/// (a chord step) when the predicted residual is small; the tolerance and the reported residual
-/// are the same, the iteration count (Newton corrections after the predictor) is smaller.
+/// The start, per group of loops:
+/// - a cold Data (new, after resetWarmStart, or after a failed closure): the unknown entries of q
+///   as given (the estimates);
+/// - a warm Data (its last closure succeeded): the last solution, moved along the solution curve
+///   by a first-order predictor for the change of the driven values; the unknown entries of q are
+///   not read. The first correction then reuses the last factorization (a chord step) when the
+///   predicted residual is small. The tolerance and the reported residual are the same either
+///   way; the iteration count (Newton corrections after the predictor) is smaller.
 template <typename S, typename VecQ>
-[[nodiscard]] LoopClosureResultTpl<S> solveLoopClosure(const ModelTpl<S>& model, DataTpl<S>& data,
+[[nodiscard]] LoopClosureResultTpl<S> solveLoopClosure(const ModelTpl<S>& model,
+                                                       const ActuationTpl<S>& task, DataTpl<S>& data,
                                                        Eigen::MatrixBase<VecQ>& q,
                                                        const SolverSettingsTpl<S>& settings = {})
 {
-  assert(q.size() == model.nv());
+  detail::checkTask("solveLoopClosure", model, task, data);
+  detail::checkVariables("solveLoopClosure", "q", model, q);
   LoopClosureResultTpl<S> result;
+  data.closed = false;
   data.oMi[0].setIdentity();
-  for (int gi = 0; gi < static_cast<int>(model.groups.size()); ++gi) {
-    const LoopGroup& mg = model.groups[static_cast<std::size_t>(gi)];
+  for (int gi = 0; gi < static_cast<int>(task.groups.size()); ++gi) {
+    const LoopGroupTpl<S>& mg = task.groups[static_cast<std::size_t>(gi)];
     GroupDataTpl<S>& g = data.groups[static_cast<std::size_t>(gi)];
-    const bool predicted = detail::predictUnknowns(model, mg, g, q);
+    const bool predicted = g.warm && detail::predictUnknowns(model, mg, g, q);
     int it = 0;
-    bool converged = false;
-    for (;; ++it) {
-      detail::placeGroup(model, data, q, g);
-      for (std::size_t li = 0; li < mg.loops.size(); ++li) {
-        const int l = mg.loops[li];
-        const S r = detail::loopResidual(model, data, model.loops[static_cast<std::size_t>(l)], g,
-                                         static_cast<int>(li));
-        data.loops[static_cast<std::size_t>(l)].residual = r;
-      }
-      const S scaled = g.rhs.norm();
-      if (!(scaled == scaled)) {  // NaN: diverged
-        detail::buildGroupJacobian(model, data, gi, g);
-        g.qr.compute(g.Ju);
-        break;
-      }
-      // A predicted start is accepted as it is only far inside the tolerance: Newton's last
-      // correction lands near machine precision, and so must the corrected prediction.
-      converged = scaled <= settings.tolerance &&
-                  !(predicted && it == 0 && it < settings.max_iterations &&
-                    scaled > S(0.01) * settings.tolerance);
-      // After the predictor the residual is of second order in the step: one correction on the
-      // last factorization (J_u of the previous solution) gains as much as a Newton step.
-      const bool chord = predicted && it == 0 && !converged && it < settings.max_iterations &&
-                         scaled <= S(1e-4);
-      if (!chord) {
-        detail::buildGroupJacobian(model, data, gi, g);
-        g.qr.compute(g.Ju);
-      }
-      if (converged || it >= settings.max_iterations) break;
-      g.rhs = -g.rhs;
-      detail::qrSolveInPlace(g.qr, g.rhs, g.x);
-      // Stagnation: a Newton step (on the Jacobian at this q) of a few units in the last place of
-      // every unknown cannot lower the residual further; it is then at the resolution of q
-      // itself (large unwrapped angles, where eps |q| exceeds the tolerance). That counts as
-      // closed if the residual is within a small multiple of that resolution; otherwise the
-      // iteration goes on to its limit (a loop that cannot close).
-      const S eps = std::numeric_limits<S>::epsilon();
-      bool moves = chord;
-      S resolution = S(1);  // the largest |q| of the loop variables (lengths / L)
-      for (int var : mg.driven)
-        resolution = std::max(resolution, std::abs(q[var]) / (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S ? g.scale : S(1)));
-      for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
-        const int var = mg.unknowns[ui];
-        const S x = std::abs(g.x.coeff(static_cast<Eigen::Index>(ui)));  // scaled, like q / L
-        const S qs = std::abs(q[var]) / (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S ? g.scale : S(1));
-        moves = moves || x > S(8) * eps * std::max(S(1), qs);
-        resolution = std::max(resolution, qs);
-      }
-      if (!moves && scaled > settings.tolerance && scaled <= S(100) * eps * resolution) {
-        converged = true;
-        break;
-      }
-      for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
-        const int var = mg.unknowns[ui];
-        S dq = g.x.coeff(static_cast<Eigen::Index>(ui));
-        if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) dq *= g.scale;
-        q[var] += dq;
-      }
-    }
+    const bool converged = detail::closeGroup(model, task, mg, data, g, q, predicted, settings, it);
     const S sigma = detail::sigmaRatio(g);
     for (int l : mg.loops) {
       data.loops[static_cast<std::size_t>(l)].iterations = it;
@@ -364,56 +418,47 @@ template <typename S, typename VecQ>
     result.iterations = std::max(result.iterations, it);
   }
   // The rest of the tree (the open chains beyond the loops), at the closed q.
-  if (data.place_all_after_closure) {
-    updatePlacements(model, data, q);
+  if (task.place_all_after_closure) {
+    detail::placeAll(model, data, q);
   } else {
-    for (int ji : data.place_rest) detail::placeTreeJoint(model, data, q, ji);
+    for (int ji : task.place_rest) detail::placeTreeJoint(model, data, q, ji);
   }
+  data.closed = result.status == SolveStatus::Ok;
   return result;
 }
 
-/// Solves the unknown loop velocities: J_u qd_u = -J_d qd_d. Needs solveLoopClosure at the same
-/// q; reads the driven entries of qd, writes the unknown ones.
-template <typename S, typename VecQd>
-void solveLoopVelocity(const ModelTpl<S>& model, DataTpl<S>& data, Eigen::MatrixBase<VecQd>& qd)
+/// Makes the next solveLoopClosure start from the unknown entries of q (new estimates, or a jump
+/// to another configuration) instead of continuing from the last solution.
+template <typename S> void resetWarmStart(DataTpl<S>& data)
 {
-  for (std::size_t gi = 0; gi < model.groups.size(); ++gi) {
-    const LoopGroup& mg = model.groups[gi];
-    GroupDataTpl<S>& g = data.groups[gi];
-    for (std::size_t di = 0; di < mg.driven.size(); ++di) {
-      const int var = mg.driven[di];
-      S x = qd[var];
-      if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) x /= g.scale;
-      g.xd.coeffRef(static_cast<Eigen::Index>(di)) = x;
-    }
-    g.rhs.noalias() = -g.Jd * g.xd;
-    detail::qrSolveInPlace(g.qr, g.rhs, g.x);
-    for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
-      const int var = mg.unknowns[ui];
-      S x = g.x.coeff(static_cast<Eigen::Index>(ui));
-      if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) x *= g.scale;
-      qd[var] = x;
-    }
-  }
+  for (auto& g : data.groups) g.warm = false;
 }
 
-/// Solves the unknown loop accelerations: J_u qdd_u = -J_d qdd_d - b(q, qd). Needs
+/// Solves the unknown loop velocities: J_u qd_u = -J_d qd_d. Needs a successful solveLoopClosure
+/// at the same q; reads the driven entries of qd, writes the unknown ones.
+template <typename S, typename VecQd>
+void solveLoopVelocity(const ModelTpl<S>& model, const ActuationTpl<S>& task, DataTpl<S>& data,
+                       Eigen::MatrixBase<VecQd>& qd)
+{
+  detail::checkLoopArguments("solveLoopVelocity", model, task, data);
+  detail::checkVariables("solveLoopVelocity", "qd", model, qd);
+  for (std::size_t gi = 0; gi < task.groups.size(); ++gi)
+    detail::solveGroupRates(model, task.groups[gi], data.groups[gi], qd, false);
+}
+
+/// Solves the unknown loop accelerations: J_u qdd_u = -J_d qdd_d - b(q, qd). Needs a successful
 /// solveLoopClosure at the same q and updateVelocities with the complete qd; reads the driven
 /// entries of qdd, writes the unknown ones.
 template <typename S, typename VecQd, typename VecQdd>
-void solveLoopAcceleration(const ModelTpl<S>& model, DataTpl<S>& data,
+void solveLoopAcceleration(const ModelTpl<S>& model, const ActuationTpl<S>& task, DataTpl<S>& data,
                            const Eigen::MatrixBase<VecQd>& qd, Eigen::MatrixBase<VecQdd>& qdd)
 {
-  for (std::size_t gi = 0; gi < model.groups.size(); ++gi) {
-    const LoopGroup& mg = model.groups[gi];
+  detail::checkLoopArguments("solveLoopAcceleration", model, task, data);
+  detail::checkVariables("solveLoopAcceleration", "qd", model, qd);
+  detail::checkVariables("solveLoopAcceleration", "qdd", model, qdd);
+  for (std::size_t gi = 0; gi < task.groups.size(); ++gi) {
+    const LoopGroupTpl<S>& mg = task.groups[gi];
     GroupDataTpl<S>& g = data.groups[gi];
-    for (std::size_t di = 0; di < mg.driven.size(); ++di) {
-      const int var = mg.driven[di];
-      S x = qdd[var];
-      if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) x /= g.scale;
-      g.xd.coeffRef(static_cast<Eigen::Index>(di)) = x;
-    }
-    g.rhs.noalias() = -g.Jd * g.xd;
     for (std::size_t li = 0; li < mg.loops.size(); ++li) {
       const auto& loop = model.loops[static_cast<std::size_t>(mg.loops[li])];
       const TransformTpl<S> k_T_0 = data.oMi[static_cast<std::size_t>(loop.child_link)].inverse();
@@ -427,60 +472,11 @@ void solveLoopAcceleration(const ModelTpl<S>& model, DataTpl<S>& data,
              qd[var];
       }
       Vector6Tpl<S> bk = spatial::adjoint<S>(k_T_0, b);
-      bk.template head<3>() /= g.scale;
-      g.rhs.template segment<6>(6 * static_cast<Eigen::Index>(li)) -= bk;
+      bk.template head<3>() /= mg.scale;
+      g.rhs.template segment<6>(6 * static_cast<Eigen::Index>(li)) = -bk;
     }
-    detail::qrSolveInPlace(g.qr, g.rhs, g.x);
-    for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
-      const int var = mg.unknowns[ui];
-      S x = g.x.coeff(static_cast<Eigen::Index>(ui));
-      if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) x *= g.scale;
-      qdd[var] = x;
-    }
+    detail::solveGroupRates(model, mg, g, qdd, true);
   }
-}
-
-/// Mobility of the loops at configuration q (not on the hot path; allocates).
-struct MobilityReport {
-  enum class Kind { Ok, UnderDetermined, OverDetermined };
-  Kind kind = Kind::Ok;
-  int group = -1;
-  int unknowns = 0;      ///< columns of the group's J_u
-  int rank_unknown = 0;  ///< rank of J_u
-  int rank_all = 0;      ///< rank of [J_u J_d]
-  explicit operator bool() const { return kind == Kind::Ok; }
-};
-
-/// Checks that every loop group's J_u has full column rank (else the unknowns are not determined
-/// by the loop) and that the driven columns add no rank (else the driven motion violates the loop),
-/// at q. `rank_tolerance` is relative to the largest pivot.
-template <typename S, typename VecQ>
-MobilityReport checkMobility(const ModelTpl<S>& model, DataTpl<S>& data,
-                             const Eigen::MatrixBase<VecQ>& q, S rank_tolerance = S(1e-9))
-{
-  updatePlacements(model, data, q);
-  for (int gi = 0; gi < static_cast<int>(model.groups.size()); ++gi) {
-    GroupDataTpl<S>& g = data.groups[static_cast<std::size_t>(gi)];
-    detail::buildGroupJacobian(model, data, gi, g);
-    g.warm = false;  // J_d no longer matches the factorization of the last solution
-    const Eigen::Index nu = g.Ju.cols();
-    MatrixXTpl<S> all(g.Ju.rows(), nu + g.Jd.cols());
-    all << g.Ju, g.Jd;
-    Eigen::ColPivHouseholderQR<MatrixXTpl<S>> qu(g.Ju), qa(all);
-    qu.setThreshold(rank_tolerance);
-    qa.setThreshold(rank_tolerance);
-    MobilityReport r;
-    r.group = gi;
-    r.unknowns = static_cast<int>(nu);
-    r.rank_unknown = nu == 0 ? 0 : static_cast<int>(qu.rank());
-    r.rank_all = all.cols() == 0 ? 0 : static_cast<int>(qa.rank());
-    if (r.rank_unknown < nu)
-      r.kind = MobilityReport::Kind::UnderDetermined;
-    else if (r.rank_all > r.rank_unknown)
-      r.kind = MobilityReport::Kind::OverDetermined;
-    if (!r) return r;
-  }
-  return {};
 }
 
 }  // namespace mixedloop

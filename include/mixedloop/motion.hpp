@@ -3,6 +3,7 @@
 // position + (k - 1) * increment, with constant rate and acceleration (each step is an instant, as
 // in the thesis; positions are not integrated from the rates).
 
+#include <mixedloop/errors.hpp>
 #include <mixedloop/model.hpp>
 
 #include <vector>
@@ -24,13 +25,17 @@ template <typename S> struct DrivenMotionTpl {
 
 using DrivenMotion = DrivenMotionTpl<double>;
 
-/// Writes the driven entries of q, qd, qdd for step `step` (1-based).
+/// Writes the driven entries of q, qd, qdd for step `step` (1-based). Throws
+/// std::invalid_argument for vectors of different sizes or a variable index outside them.
 template <typename S, typename VecQ, typename VecQd, typename VecQdd>
 void setDrivenState(const std::vector<DrivenMotionTpl<S>>& motion, int step,
                     Eigen::MatrixBase<VecQ>& q, Eigen::MatrixBase<VecQd>& qd,
                     Eigen::MatrixBase<VecQdd>& qdd)
 {
+  detail::checkSize("setDrivenState", "qd", qd.size(), q.size());
+  detail::checkSize("setDrivenState", "qdd", qdd.size(), q.size());
   for (const auto& m : motion) {
+    detail::checkIndex("setDrivenState", "motion variable", m.variable, q.size());
     q[m.variable] = m.position + S(step - 1) * m.increment;
     qd[m.variable] = m.velocity;
     qdd[m.variable] = m.acceleration;

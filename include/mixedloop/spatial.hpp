@@ -23,6 +23,16 @@ template <typename S> using TransformTpl = Eigen::Transform<S, 3, Eigen::Isometr
 template <typename S> using VectorXTpl = Eigen::Matrix<S, Eigen::Dynamic, 1>;
 template <typename S> using MatrixXTpl = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
 
+namespace detail {
+/// T itself, in a context that takes no part in template argument deduction (so that an Eigen
+/// expression such as Vector3::Zero() converts to the parameter type).
+template <typename T> struct NonDeduced {
+  using type = T;
+};
+}  // namespace detail
+/// A function parameter of type T that does not deduce the scalar.
+template <typename T> using NonDeduced = typename detail::NonDeduced<T>::type;
+
 using Vector3 = Vector3Tpl<double>;
 using Matrix3 = Matrix3Tpl<double>;
 using Vector6 = Vector6Tpl<double>;

@@ -4,8 +4,6 @@
 // doubling); the buffers hold whole steps and go to their files in blocks, so that a run that
 // stops keeps the complete steps before it and nothing half.
 
-#include <mixedloop/data.hpp>
-#include <mixedloop/dynamics.hpp>
 #include <mixedloop/io.hpp>
 
 #include <cstdio>
@@ -51,7 +49,8 @@ class StepTables {
   /// tables.cpp, and a format function called from writeStep.
   enum class Table { Joints, Points, Links, Reactions, Solver, Count };
 
-  StepTables(const Model& model, const Units& units, OutputFrame frame);
+  /// Tables of `model` with the points of interest `points` (both must outlive the tables).
+  StepTables(const Model& model, const std::vector<Point>& points, const Units& units, OutputFrame frame);
   ~StepTables();
   StepTables(const StepTables&) = delete;
   StepTables& operator=(const StepTables&) = delete;
@@ -118,6 +117,7 @@ class StepTables {
   Buffer& buffer(Table t) { return buffers_[static_cast<std::size_t>(t)]; }
 
   const Model& model_;
+  const std::vector<Point>& points_;
   Units units_;
   OutputFrame frame_;
   double angle_factor_;  ///< from radians to units.angle

@@ -1,5 +1,6 @@
 // The mlrobot command line: help, version, usage errors (exit 2), `check` output, `run -o`.
 
+#include "test_paths.hpp"
 #include "catch.hpp"
 #include "cli/run_command.hpp"
 #include "io/csv_reader.hpp"

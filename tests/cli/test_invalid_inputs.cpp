@@ -2,6 +2,7 @@
 // say on stderr, as "mlrobot: error: FILE: ...", what and where. The expectations (exit code,
 // complete steps left in the tables, message fragments) are in tests/data/invalid_expectations.csv.
 
+#include "test_paths.hpp"
 #include "catch.hpp"
 #include "cli/run_command.hpp"
 #include "io/csv_reader.hpp"

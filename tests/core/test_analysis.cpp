@@ -44,21 +44,21 @@ struct AllocationCount {
 /// Runs steps first+1 .. last of `motion` (step `first` is the warm-up, outside the count),
 /// counting allocations; writes every step's status.
 template <typename S>
-AllocationCount countSteps(const ModelTpl<S>& m, DataTpl<S>& data,
+AllocationCount countSteps(const ModelTpl<S>& m, const ActuationTpl<S>& task, DataTpl<S>& data,
                            const std::vector<DrivenMotionTpl<S>>& motion, VectorXTpl<S>& q,
                            VectorXTpl<S>& qd, VectorXTpl<S>& qdd, int first, int last,
                            std::vector<SolveStatus>& status)
 {
   status.assign(static_cast<std::size_t>(last - first + 1), SolveStatus::Ok);
   setDrivenState(motion, first, q, qd, qdd);
-  status[0] = analyzeKinematics(m, data, q, qd, qdd).status;  // warm-up
+  status[0] = analyzeKinematics(m, task, data, q, qd, qdd).status;  // warm-up
   alloc::count = 0;
   alloc_test::eigen_failures = 0;
   alloc::counting = true;
   Eigen::internal::set_is_malloc_allowed(false);
   for (int k = first + 1; k <= last; ++k) {
     setDrivenState(motion, k, q, qd, qdd);
-    status[static_cast<std::size_t>(k - first)] = analyzeKinematics(m, data, q, qd, qdd).status;
+    status[static_cast<std::size_t>(k - first)] = analyzeKinematics(m, task, data, q, qd, qdd).status;
   }
   Eigen::internal::set_is_malloc_allowed(true);
   alloc::counting = false;
@@ -94,7 +94,7 @@ TEST_CASE("the counters see allocations", "[analysis][allocation]")
   alloc::counting = true;
   Eigen::internal::set_is_malloc_allowed(false);
   {
-    Data d(r.model);
+    Data d(r.model, r.task);
     (void)d;
   }
   Eigen::internal::set_is_malloc_allowed(true);
@@ -110,9 +110,9 @@ TEST_CASE("no allocation in the per-step loop after a warm-up step", "[analysis]
   {
     ThesisRobot<double> r = thesisRobot<double>(true);
     for (auto& mo : r.motion) mo.acceleration = 0.3;  // exercise the acceleration terms too
-    Data data(r.model);
+    Data data(r.model, r.task);
     VectorX q = r.q0, qd = VectorX::Zero(r.model.nv()), qdd = qd;
-    const AllocationCount n = countSteps(r.model, data, r.motion, q, qd, qdd, 1, 60, status);
+    const AllocationCount n = countSteps(r.model, r.task, data, r.motion, q, qd, qdd, 1, 60, status);
     INFO("Eigen: " << (n.eigen_what ? n.eigen_what : "-"));
     CHECK(n.news == 0);
     CHECK(n.eigen == 0);
@@ -120,13 +120,14 @@ TEST_CASE("no allocation in the per-step loop after a warm-up step", "[analysis]
   SECTION("Watt II six-bar (two loops in one group)")
   {
     const WattSixBar w;
-    const Model m = w.model<double>();
-    Data data(m);
+    const Mechanism<double> mech = w.mechanism<double>();
+    const Model& m = mech.model;
+    Data data(m, mech.task);
     std::vector<Motion1> ref;
     for (int k = 0; k < 5; ++k) ref.push_back({w.t_ref[k], 0, 0});
-    VectorX q = estimateFrom<double>(m, w.variables(), ref, 0.02), qd = VectorX::Zero(m.nv()), qdd = qd;
+    VectorX q = estimateFrom<double>(m, mech.task, w.variables(), ref, 0.02), qd = VectorX::Zero(m.nv()), qdd = qd;
     const std::vector<DrivenMotion> motion{{var(m, "O2"), w.t2_ref, 0.01, 1.3, 0.7}};
-    const AllocationCount n = countSteps(m, data, motion, q, qd, qdd, 1, 60, status);
+    const AllocationCount n = countSteps(m, mech.task, data, motion, q, qd, qdd, 1, 60, status);
     INFO("Eigen: " << (n.eigen_what ? n.eigen_what : "-"));
     CHECK(n.news == 0);
     CHECK(n.eigen == 0);
@@ -134,12 +135,14 @@ TEST_CASE("no allocation in the per-step loop after a warm-up step", "[analysis]
   SECTION("spatial RCCC loop, float model cast from double")
   {
     const SpatialLoop spec = rcccSpec();
-    const ModelTpl<float> m = spatialLoop<double>(spec).cast<float>();
-    DataTpl<float> data(m);
+    const Mechanism<double> mech = spatialLoop<double>(spec);
+    const ModelTpl<float> m = mech.model.cast<float>();
+    const ActuationTpl<float> task = mech.task.cast<float>();
+    DataTpl<float> data(m, task);
     VectorXTpl<float> q = spatialReference(m, spec), qd = VectorXTpl<float>::Zero(m.nv()), qdd = qd;
     const std::vector<DrivenMotionTpl<float>> motion{
         {var(m, "R1"), float(spec.joints[0].theta0), 0.002f, 0.7f, -0.4f}};
-    const AllocationCount n = countSteps(m, data, motion, q, qd, qdd, 1, 40, status);
+    const AllocationCount n = countSteps(m, task, data, motion, q, qd, qdd, 1, 40, status);
     INFO("Eigen: " << (n.eigen_what ? n.eigen_what : "-"));
     CHECK(n.news == 0);
     CHECK(n.eigen == 0);
@@ -160,14 +163,14 @@ TEST_CASE("a failed closure skips the velocity and acceleration stages", "[analy
   addDh(b, "A", JointType::Revolute, "crank", "coupler", dims.b);
   addDh(b, "B", JointType::Revolute, "coupler", "rocker", dims.c);
   addDh(b, "O4", JointType::Revolute, "rocker", "ground", -dims.d, 0.1);
-  b.setDriven("O2");
   const Model m = b.build();
-  Data data(m);
+  const Actuation task = makeActuation(m, {"O2"});
+  Data data(m, task);
   const Motion1 crank{1.0, 0, 0};
   const FourBarSolution cf = fourBarClosedForm(dims, crank, +1);
-  VectorX q = estimateFrom<double>(m, fourBarVariables(Placement::Dh), {crank, cf.t3, cf.t4}, 0.05);
+  VectorX q = estimateFrom<double>(m, task, fourBarVariables(Placement::Dh), {crank, cf.t3, cf.t4}, 0.05);
   VectorX qd = VectorX::Constant(m.nv(), 7.0), qdd = VectorX::Constant(m.nv(), -3.0);
-  const LoopClosureResult res = analyzeKinematics(m, data, q, qd, qdd);
+  const LoopClosureResult res = analyzeKinematics(m, task, data, q, qd, qdd);
   CHECK(res.status == SolveStatus::NoConvergence);
   CHECK((qd.array() == 7.0).all());
   CHECK((qdd.array() == -3.0).all());
@@ -183,7 +186,7 @@ TEST_CASE("setDrivenState: position + (k - 1) increment, constant rate and accel
     CHECK(qd[mo.variable] == mo.velocity);
     CHECK(qdd[mo.variable] == mo.acceleration);
   }
-  for (int v : r.model.unknown_variables) CHECK(q[v] == 9.0);  // the unknowns are left alone
+  for (int v : r.task.unknown_variables) CHECK(q[v] == 9.0);  // the unknowns are left alone
   const auto f = r.motion[0].cast<float>();
   CHECK(f.variable == r.motion[0].variable);
   CHECK(f.increment == float(r.motion[0].increment));

@@ -61,7 +61,6 @@ TEST_CASE("the short cuts for DH-shaped pre and post give the full products", "[
   addDh(b, "f", JointType::Fixed, "l3", "l4", 1.2, 2.5, 0.9, 0.4);
   addOriginAxis(b, "o", JointType::Revolute, "l4", "l5", xyzRpy<double>({0.1, 0.2, 0.3}, {0.3, -0.2, 0.1}),
                 Vector3(0.2, 0.5, 0.8));
-  for (const char* n : {"r", "c", "p", "o"}) b.setDriven(n);
   const Model m = b.build();
   for (const char* n : {"r", "c", "p", "f"}) {
     const auto& j = m.joints[static_cast<std::size_t>(m.findJoint(n))];
@@ -99,8 +98,6 @@ TEST_CASE("cylindrical and prismatic joints by DH and by origin/axis move as doc
   addDh(b, "c", JointType::Cylindrical, "ground", "l1", 0.7, 0.4, 0.2, 0.3);
   addOriginAxis(b, "p", JointType::Prismatic, "l1", "l2", xyzRpy<double>({0.1, 0.2, 0.3}, {0.3, -0.2, 0.1}),
                 Vector3(1, 2, 2), translationXyz(0, 0.5, 0));
-  b.setDriven("c");
-  b.setDriven("p");
   const Model m = b.build();
   Data d(m);
   VectorX q(m.nv());

@@ -3,11 +3,14 @@
 // either side, a spatial RCCC loop, a Watt II six-bar; mobility, dead points, loops that cannot
 // close, and the half-turn residual.
 
+#include "test_paths.hpp"
 #include "support/common.hpp"
 #include "support/compare.hpp"
 #include "support/fd_cases.hpp"
 #include "support/finite_difference.hpp"
 #include "support/mechanisms.hpp"
+
+#include <mixedloop/io.hpp>
 
 #include <functional>
 
@@ -28,24 +31,33 @@ struct ClosedFormRun {
 /// Runs one instant: driven (q, qd, qdd) set from the map, unknowns estimated `offset` away from
 /// the closed form, then the whole kinematic analysis.
 template <typename T>
-ClosedFormRun runClosedForm(const ModelTpl<T>& m, const std::vector<VariableMap>& maps,
-                            const std::vector<Motion1>& coords, double offset = 0.15)
+ClosedFormRun runClosedForm(const ModelTpl<T>& m, const ActuationTpl<T>& task,
+                            const std::vector<VariableMap>& maps, const std::vector<Motion1>& coords,
+                            double offset = 0.15)
 {
-  DataTpl<T> data(m);
-  VectorXTpl<T> q = estimateFrom<T>(m, maps, coords, offset);
+  DataTpl<T> data(m, task);
+  VectorXTpl<T> q = estimateFrom<T>(m, task, maps, coords, offset);
   VectorXTpl<T> qd = VectorXTpl<T>::Zero(m.nv()), qdd = qd;
   for (const auto& vm : maps) {
     const int i = var(m, vm.joint, vm.s);
-    if (!m.variables[static_cast<std::size_t>(i)].driven) continue;
+    if (!task.isDriven(i)) continue;
     const Motion1 e = mapped(vm, coords);
     qd[i] = T(e.qd);
     qdd[i] = T(e.qdd);
   }
   ClosedFormRun r;
-  r.status = analyzeKinematics(m, data, q, qd, qdd).status;
+  r.status = analyzeKinematics(m, task, data, q, qd, qdd).status;
   r.error = closedFormError(m, q, qd, qdd, maps, coords, &r.worst);
   r.tolerance = closedFormTolerance<T>(smallestSingularValue(data));
   return r;
+}
+
+/// A mechanism built in double, cast to T (model, task and points).
+template <typename T> Mechanism<T> castMechanism(const Mechanism<double>& m)
+{
+  Mechanism<T> out{m.model.template cast<T>(), m.task.template cast<T>(), {}};
+  for (const auto& p : m.points) out.points.push_back(p.template cast<T>());
+  return out;
 }
 
 }  // namespace
@@ -58,15 +70,15 @@ TEMPLATE_TEST_CASE("four-bar: positions, velocities, accelerations match Freuden
   MaxError worst_all;  // of error / tolerance
   for (Placement p : {Placement::Dh, Placement::OriginAxis, Placement::OriginAxisFromGround}) {
     // Two routes to a model in T: built in T, and built in double then cast.
-    const ModelTpl<T> built = fourBar<T>(dims, p);
-    const ModelTpl<T> cast = fourBar<double>(dims, p).template cast<T>();
-    for (const ModelTpl<T>* m : {&built, &cast})
+    const Mechanism<T> built = fourBar<T>(dims, p);
+    const Mechanism<T> cast = castMechanism<T>(fourBar<double>(dims, p));
+    for (const Mechanism<T>* m : {&built, &cast})
       for (int branch : {+1, -1})
         for (double t2 : {0.3, 1.2, 2.5, 3.6, 5.0}) {
           const Motion1 crank{t2, 1.5, -2.5};
           const FourBarSolution cf = fourBarClosedForm(dims, crank, branch);
           REQUIRE(cf.assembles);
-          const ClosedFormRun r = runClosedForm(*m, fourBarVariables(p), {crank, cf.t3, cf.t4});
+          const ClosedFormRun r = runClosedForm(m->model, m->task, fourBarVariables(p), {crank, cf.t3, cf.t4});
           INFO(scalarName<T>() << ", " << toString(p) << (m == &cast ? ", cast" : ", built")
                                << ", branch " << branch << ", crank " << t2 << ": " << r.describe());
           REQUIRE(r.status == SolveStatus::Ok);
@@ -84,14 +96,14 @@ TEMPLATE_TEST_CASE("slider-crank driven by the crank matches its closed form",
   const SliderCrankDims dims;
   MaxError worst_all;  // of error / tolerance
   for (Placement p : {Placement::Dh, Placement::OriginAxis}) {
-    const ModelTpl<T> built = sliderCrank<T>(dims, p, "O");
-    const ModelTpl<T> cast = sliderCrank<double>(dims, p, "O").template cast<T>();
-    for (const ModelTpl<T>* m : {&built, &cast})
+    const Mechanism<T> built = sliderCrank<T>(dims, p, "O");
+    const Mechanism<T> cast = castMechanism<T>(sliderCrank<double>(dims, p, "O"));
+    for (const Mechanism<T>* m : {&built, &cast})
       for (double th : {0.2, 1.4, 2.9, 4.0, 5.5}) {
         const Motion1 crank{th, 2.0, 1.5};
         const SliderCrankSolution cf = sliderCrankFromCrank(dims, crank);
         REQUIRE(cf.assembles);
-        const ClosedFormRun r = runClosedForm(*m, sliderCrankVariables(p), {cf.th, cf.ph, cf.x});
+        const ClosedFormRun r = runClosedForm(m->model, m->task, sliderCrankVariables(p), {cf.th, cf.ph, cf.x});
         INFO(scalarName<T>() << ", " << toString(p) << (m == &cast ? ", cast" : ", built")
                              << ", crank " << th << ": " << r.describe());
         REQUIRE(r.status == SolveStatus::Ok);
@@ -109,9 +121,9 @@ TEMPLATE_TEST_CASE("slider-crank driven by the slider (crank unknown) matches it
   const SliderCrankDims dims;
   MaxError worst_all;  // of error / tolerance
   for (Placement p : {Placement::Dh, Placement::OriginAxis}) {
-    const ModelTpl<T> built = sliderCrank<T>(dims, p, "slide");
-    const ModelTpl<T> cast = sliderCrank<double>(dims, p, "slide").template cast<T>();
-    for (const ModelTpl<T>* m : {&built, &cast})
+    const Mechanism<T> built = sliderCrank<T>(dims, p, "slide");
+    const Mechanism<T> cast = castMechanism<T>(sliderCrank<double>(dims, p, "slide"));
+    for (const Mechanism<T>* m : {&built, &cast})
       for (int branch : {+1, -1})
         // Slider positions between the dead points (the crank and rod in line at x = 1.936 and
         // x = 3.969 for r = 1, l = 3, e = 0.5), both branches of the crank.
@@ -119,7 +131,7 @@ TEMPLATE_TEST_CASE("slider-crank driven by the slider (crank unknown) matches it
           const Motion1 slider{x, -0.8, 1.2};
           const SliderCrankSolution cf = sliderCrankFromSlider(dims, slider, branch);
           REQUIRE(cf.assembles);
-          const ClosedFormRun r = runClosedForm(*m, sliderCrankVariables(p), {cf.th, cf.ph, cf.x}, 0.1);
+          const ClosedFormRun r = runClosedForm(m->model, m->task, sliderCrankVariables(p), {cf.th, cf.ph, cf.x}, 0.1);
           INFO(scalarName<T>() << ", " << toString(p) << (m == &cast ? ", cast" : ", built")
                                << ", branch " << branch << ", slider " << x << ": " << r.describe());
           REQUIRE(r.status == SolveStatus::Ok);
@@ -203,10 +215,12 @@ TEST_CASE("spatial RCCC loop closes; the loop product recomputed from the placem
           "[loop_closure][spatial]")
 {
   const SpatialLoop spec = rcccSpec();
-  const Model m = spatialLoop<double>(spec);
+  const Mechanism<double> mech = spatialLoop<double>(spec);
+  const Model& m = mech.model;
+  const Actuation& task = mech.task;
   REQUIRE(m.loops.size() == 1);
-  REQUIRE(m.unknown_variables.size() == 6);  // theta and s of C2, C3, C4
-  Data data(m);
+  REQUIRE(task.unknown_variables.size() == 6);  // theta and s of C2, C3, C4
+  Data data(m, task);
   VectorX q = spatialReference(m, spec);
 
   // Mobility 6 * 3 - 5 - 3 * 4 = 1. Independently of the library: the 6 x 7 Jacobian of the loop
@@ -237,15 +251,15 @@ TEST_CASE("spatial RCCC loop closes; the loop product recomputed from the placem
     CHECK(unknowns.singularValues()[5] > 1e-2 * unknowns.singularValues()[0]);
   }
   // The library agrees: J_u full rank, the driven column adds none.
-  const MobilityReport mob = checkMobility(m, data, q);
+  const MobilityReport mob = checkMobility(m, task, q);
   CHECK(mob.kind == MobilityReport::Kind::Ok);
 
   // Start every unknown away from the reference, then follow the driven angle both ways.
-  for (int v : m.unknown_variables) q[v] += 0.05;
+  for (int v : task.unknown_variables) q[v] += 0.05;
   MaxError worst;
   for (double d : {0.0, 0.04, 0.08, 0.12, 0.0, -0.04, -0.08, -0.12}) {
     q[var(m, "R1")] = spec.joints[0].theta0 + d;
-    const LoopClosureResult res = solveLoopClosure(m, data, q);
+    const LoopClosureResult res = solveLoopClosure(m, task, data, q);
     INFO("R1 offset " << d);
     REQUIRE(res.status == SolveStatus::Ok);
     CHECK(data.loops[0].residual < 1e-12);
@@ -276,16 +290,16 @@ TEST_CASE("mobility: under- and over-determined loops are reported", "[loop_clos
     INFO(toString(p));
     const auto maps = fourBarVariables(p);
     {
-      const Model m = fourBar<double>(dims, p, {"O2"});
-      Data d(m);
-      const MobilityReport r = checkMobility(m, d, estimateFrom<double>(m, maps, {crank, cf.t3, cf.t4}, 0));
+      const Mechanism<double> m = fourBar<double>(dims, p, {"O2"});
+      const MobilityReport r =
+          checkMobility(m.model, m.task, estimateFrom<double>(m.model, m.task, maps, {crank, cf.t3, cf.t4}, 0));
       CHECK(r.kind == MobilityReport::Kind::Ok);
     }
     {
       // Nothing driven: four unknowns, a planar loop gives rank 3.
-      const Model m = fourBar<double>(dims, p, {});
-      Data d(m);
-      const MobilityReport r = checkMobility(m, d, estimateFrom<double>(m, maps, {crank, cf.t3, cf.t4}, 0));
+      const Mechanism<double> m = fourBar<double>(dims, p, {});
+      const MobilityReport r =
+          checkMobility(m.model, m.task, estimateFrom<double>(m.model, m.task, maps, {crank, cf.t3, cf.t4}, 0));
       CHECK(r.kind == MobilityReport::Kind::UnderDetermined);
       CHECK(r.group == 0);
       CHECK(r.unknowns == 4);
@@ -293,9 +307,9 @@ TEST_CASE("mobility: under- and over-determined loops are reported", "[loop_clos
     }
     {
       // Crank and rocker both driven: the driven motion must violate the loop.
-      const Model m = fourBar<double>(dims, p, {"O2", "O4"});
-      Data d(m);
-      const MobilityReport r = checkMobility(m, d, estimateFrom<double>(m, maps, {crank, cf.t3, cf.t4}, 0));
+      const Mechanism<double> m = fourBar<double>(dims, p, {"O2", "O4"});
+      const MobilityReport r =
+          checkMobility(m.model, m.task, estimateFrom<double>(m.model, m.task, maps, {crank, cf.t3, cf.t4}, 0));
       CHECK(r.kind == MobilityReport::Kind::OverDetermined);
       CHECK(r.unknowns == 2);
       CHECK(r.rank_unknown == 2);
@@ -304,17 +318,15 @@ TEST_CASE("mobility: under- and over-determined loops are reported", "[loop_clos
   }
   const SpatialLoop spec = rcccSpec();
   {
-    const Model m = spatialLoop<double>(spec, {});
-    Data d(m);
-    const MobilityReport r = checkMobility(m, d, spatialReference(m, spec));
+    const Mechanism<double> m = spatialLoop<double>(spec, {});
+    const MobilityReport r = checkMobility(m.model, m.task, spatialReference(m.model, spec));
     CHECK(r.kind == MobilityReport::Kind::UnderDetermined);
     CHECK(r.unknowns == 7);
     CHECK(r.rank_unknown == 6);
   }
   {
-    const Model m = spatialLoop<double>(spec, {"R1", "C2"});
-    Data d(m);
-    const MobilityReport r = checkMobility(m, d, spatialReference(m, spec));
+    const Mechanism<double> m = spatialLoop<double>(spec, {"R1", "C2"});
+    const MobilityReport r = checkMobility(m.model, m.task, spatialReference(m.model, spec));
     CHECK(r.kind == MobilityReport::Kind::OverDetermined);
     CHECK(r.unknowns == 4);
     CHECK(r.rank_unknown == 4);
@@ -326,25 +338,28 @@ TEST_CASE("Watt II six-bar (two loops, one group) matches an independent Newton 
           "[loop_closure][six-bar]")
 {
   const WattSixBar w;
-  const Model m = w.model<double>();
+  const Mechanism<double> mech = w.mechanism<double>();
+  const Model& m = mech.model;
+  const Actuation& task = mech.task;
   REQUIRE(m.loops.size() == 2);
-  REQUIRE(m.groups.size() == 1);  // loop O6 runs through the unknown joints A and B of loop O4
-  REQUIRE(m.groups[0].unknowns.size() == 6);
+  REQUIRE(task.groups.size() == 1);  // loop O6 runs through the unknown joints A and B of loop O4
+  REQUIRE(task.groups[0].unknowns.size() == 6);
   const PlanarVectorLoops loops = w.loops();
   REQUIRE(loops.residual(w.t_ref).norm() < 1e-14);  // the reference pose closes
 
-  Data data(m);
+  Data data(m, task);
   const auto maps = w.variables();
   std::vector<Motion1> ref;
   for (int k = 0; k < 5; ++k) ref.push_back({w.t_ref[k], 0, 0});
-  VectorX q = estimateFrom<double>(m, maps, ref, 0.05), qd = VectorX::Zero(m.nv()), qdd = qd;
-  REQUIRE(checkMobility(m, data, q));
+  VectorX q = estimateFrom<double>(m, task, maps, ref, 0.05), qd = VectorX::Zero(m.nv()), qdd = qd;
+  REQUIRE(checkMobility(m, task, q));
   Eigen::VectorXd t = w.t_ref;
   MaxError worst;
   // Continuation in both directions from the reference, as the steps of a run.
   for (int dir : {+1, -1}) {
     Eigen::VectorXd tk = t;
     VectorX qk = q;
+    resetWarmStart(data);  // each direction starts from the estimates
     for (int k = 0; k <= 6; ++k) {
       tk[0] = w.t2_ref + dir * 0.1 * k;
       REQUIRE(loops.solvePosition(tk));
@@ -358,7 +373,7 @@ TEST_CASE("Watt II six-bar (two loops, one group) matches an independent Newton 
       qk[var(m, "O2")] = tk[0];
       qd[var(m, "O2")] = wk[0];
       qdd[var(m, "O2")] = ak[0];
-      const auto res = analyzeKinematics(m, data, qk, qd, qdd);
+      const auto res = analyzeKinematics(m, task, data, qk, qd, qdd);
       INFO("crank " << tk[0]);
       REQUIRE(res.status == SolveStatus::Ok);
       std::string where;
@@ -375,7 +390,8 @@ TEST_CASE("a dead point is reported as DeadPoint with a tiny sigma_min", "[loop_
   // Four-bar driven from the rocker: the crank and coupler fall in line (extended, |O2 B| = a + b)
   // at cos t4 = ((a + b)^2 - c^2 - d^2) / (2 c d). There J_u loses rank.
   const FourBarDims dims;
-  const Model m = fourBar<double>(dims, Placement::Dh, {"O4"});
+  const Mechanism<double> mech = fourBar<double>(dims, Placement::Dh, {"O4"});
+  const Model& m = mech.model;
   const double t4_dead =
       std::acos(((dims.a + dims.b) * (dims.a + dims.b) - dims.c * dims.c - dims.d * dims.d) /
                 (2 * dims.c * dims.d));
@@ -383,9 +399,9 @@ TEST_CASE("a dead point is reported as DeadPoint with a tiny sigma_min", "[loop_
     const Eigen::Vector2d B(dims.d + dims.c * std::cos(t4), dims.c * std::sin(t4));
     const double t2 = std::atan2(B.y(), B.x()) + 0.05, t3 = t2 - 0.1;  // near the folded pose
     const std::vector<Motion1> coords{{t2, 0, 0}, {t3, 0, 0}, {t4, 0, 0}};
-    Data data(m);
-    VectorX q = estimateFrom<double>(m, fourBarVariables(Placement::Dh), coords, 0);
-    const LoopClosureResult res = solveLoopClosure(m, data, q);
+    Data data(m, mech.task);
+    VectorX q = estimateFrom<double>(m, mech.task, fourBarVariables(Placement::Dh), coords, 0);
+    const LoopClosureResult res = solveLoopClosure(m, mech.task, data, q);
     st = res.status;
     sigma = data.loops[0].sigma_min;  // the result carries it only on failure
     if (!res) CHECK(res.sigma_min == sigma);
@@ -416,13 +432,13 @@ TEST_CASE("a loop that cannot close is reported as NoConvergence", "[loop_closur
   addDh(b, "A", JointType::Revolute, "crank", "coupler", dims.b);
   addDh(b, "B", JointType::Revolute, "coupler", "rocker", dims.c);
   addDh(b, "O4", JointType::Revolute, "rocker", "ground", -dims.d, 0.1);
-  b.setDriven("O2");
   const Model m = b.build();
-  Data data(m);
+  const Actuation task = makeActuation(m, {"O2"});
+  Data data(m, task);
   const Motion1 crank{1.0, 0, 0};
   const FourBarSolution cf = fourBarClosedForm(dims, crank, +1);
-  VectorX q = estimateFrom<double>(m, fourBarVariables(Placement::Dh), {crank, cf.t3, cf.t4}, 0.05);
-  const LoopClosureResult res = solveLoopClosure(m, data, q);
+  VectorX q = estimateFrom<double>(m, task, fourBarVariables(Placement::Dh), {crank, cf.t3, cf.t4}, 0.05);
+  const LoopClosureResult res = solveLoopClosure(m, task, data, q);
   CHECK(res.status == SolveStatus::NoConvergence);
   CHECK(res.loop == 0);
   CHECK(res.iterations == SolverSettings{}.max_iterations);
@@ -443,8 +459,8 @@ TEST_CASE("an estimate a half turn off is not reported closed", "[loop_closure][
   addOriginAxis(b, "B", JointType::Revolute, "rocker", "coupler", translationXyz(dims.c, 0, 0), z);
   addOriginAxis(b, "A", JointType::Revolute, "coupler", "crank", translationXyz(dims.b, 0, 0), z);
   addOriginAxis(b, "O2", JointType::Revolute, "crank", "ground", translationXyz(dims.a, 0, 0), z);
-  b.setDriven("O4");
   const Model m = b.build();
+  const Actuation task = makeActuation(m, {"O4"});
   // Link frames at the proximal joints: rocker at O4 (angle t4), coupler at B (t3 + pi), crank
   // at A (t2 + pi).
   const std::vector<VariableMap> maps{{"O4", false, {0, 0, 1}, 0},
@@ -465,7 +481,7 @@ TEST_CASE("an estimate a half turn off is not reported closed", "[loop_closure][
     }
     return t;
   };
-  VectorX q = estimateFrom<double>(m, maps, coords, 0);
+  VectorX q = estimateFrom<double>(m, task, maps, coords, 0);
   REQUIRE(loopProduct(q).isApprox(Transform::Identity(), 1e-12));
   q[cut] += kPi;
   const Transform e = loopProduct(q);
@@ -473,17 +489,17 @@ TEST_CASE("an estimate a half turn off is not reported closed", "[loop_closure][
   REQUIRE((e.linear() - e.linear().transpose()).norm() < 1e-12);
   REQUIRE(Eigen::AngleAxisd(e.linear()).angle() == Approx(kPi));
 
-  Data data(m);
+  Data data(m, task);
   {
     VectorX q0 = q;
     SolverSettings no_iterations;
     no_iterations.max_iterations = 0;
-    const LoopClosureResult res = solveLoopClosure(m, data, q0, no_iterations);
+    const LoopClosureResult res = solveLoopClosure(m, task, data, q0, no_iterations);
     CHECK(res.status == SolveStatus::NoConvergence);
     CHECK(res.residual == Approx(kPi * m.loops[0].length_scale).epsilon(1e-9));
   }
   // Allowed to iterate, Newton turns the cut joint back by pi and really closes the loop.
-  const LoopClosureResult res = solveLoopClosure(m, data, q);
+  const LoopClosureResult res = solveLoopClosure(m, task, data, q);
   REQUIRE(res.status == SolveStatus::Ok);
   CHECK(res.iterations >= 1);
   const Transform closed = loopProduct(q);
@@ -535,14 +551,14 @@ TEST_CASE("large unwrapped angles close at the resolution of q", "[loop_closure]
   // convergence", residual 3.4e-12). Every step must close, to 1e-9 of the loop's size.
   RunConfig c = loadRunConfig(std::string(MIXEDLOOP_SOURCE_DIR) + "/data/examples/four_bar.json");
   const Model& m = c.model;
-  Data data(m);
+  Data data(m, c.actuation);
   VectorX q = c.q_start, qd = VectorX::Zero(m.nv()), qdd = qd;
   const int steps = 120000;
   int stagnated = 0, failed = 0;
   double worst = 0;
   for (int step = 1; step <= steps; ++step) {
     setDrivenState(c.motion, step, q, qd, qdd);
-    const LoopClosureResult r = analyzeKinematics(m, data, q, qd, qdd, c.solver);
+    const LoopClosureResult r = analyzeKinematics(m, c.actuation, data, q, qd, qdd, c.solver);
     if (!r) {
       ++failed;
       break;

@@ -4,6 +4,8 @@
 #include "support/common.hpp"
 #include "support/mechanisms.hpp"
 
+#include <mixedloop/io.hpp>
+
 #include <set>
 
 using namespace mixedloop;
@@ -37,6 +39,23 @@ template <typename F> void expectModelError(F&& f, Entity entity, int index, con
     CHECK(e.index() == index);
     CHECK(std::string(e.what()).find(text) != std::string::npos);
   }
+}
+
+/// The message of the InputError that the JSON loader throws for a one-link robot (link "l1" on
+/// joint "j1") with the top-level entries `extra` ("" if it throws none): the loader resolves the
+/// link names of points and loads.
+std::string loaderError(const std::string& extra)
+{
+  const std::string text = R"({"mlrobot": 1, "links": [{"name": "l1"}],
+    "joints": [{"name": "j1", "type": "revolute", "parent": "ground", "child": "l1", "dh": {"a": 1.0}}],
+    )" + extra + R"(,
+    "motion": {"steps": 1, "driven": [{"joint": "j1", "position": 0}]}})";
+  try {
+    (void)parseRunConfig(text, "test.json", "");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 using S2 = std::set<std::string>;
@@ -73,7 +92,8 @@ TEST_CASE("topology: tree joints, cut joints, loops and their signs", "[model_bu
   const FourBarDims d;
   SECTION("serial DH four-bar closing into ground")
   {
-    const Model m = fourBar<double>(d, Placement::Dh);
+    const Mechanism<double> mech = fourBar<double>(d, Placement::Dh);
+    const Model& m = mech.model;
     CHECK(m.links[static_cast<std::size_t>(m.findLink("rocker"))].tree_joint == m.findJoint("B"));
     CHECK(m.joints[static_cast<std::size_t>(m.findJoint("O4"))].cut);
     REQUIRE(m.loops.size() == 1);
@@ -84,12 +104,12 @@ TEST_CASE("topology: tree joints, cut joints, loops and their signs", "[model_bu
     CHECK(l.ancestor == 0);
     CHECK(jointNames(m, l.joints) == V2{"O2", "A", "B", "O4"});
     CHECK(l.signs == std::vector<int>{1, 1, 1, 1});
-    CHECK(variableJoints(m, m.unknown_variables) == S2{"A", "B", "O4"});
+    CHECK(variableJoints(m, mech.task.unknown_variables) == S2{"A", "B", "O4"});
     CHECK(m.links[static_cast<std::size_t>(m.findLink("rocker"))].depth == 3);
   }
   SECTION("two branches from ground, cut joint between moving links: child side has sign -1")
   {
-    const Model m = fourBar<double>(d, Placement::OriginAxis);
+    const Model m = fourBar<double>(d, Placement::OriginAxis).model;
     REQUIRE(m.loops.size() == 1);
     const auto& l = m.loops[0];
     CHECK(l.name == "B");
@@ -102,7 +122,7 @@ TEST_CASE("topology: tree joints, cut joints, loops and their signs", "[model_bu
   SECTION("the tree joint is the first joint, in order, that names the link as child")
   {
     // O4 (ground -> rocker) comes after B (coupler -> rocker) in the list.
-    const Model m = fourBar<double>(d, Placement::OriginAxisFromGround);
+    const Model m = fourBar<double>(d, Placement::OriginAxisFromGround).model;
     CHECK(m.links[static_cast<std::size_t>(m.findLink("rocker"))].tree_joint == m.findJoint("B"));
     CHECK(!m.joints[static_cast<std::size_t>(m.findJoint("B"))].cut);
     CHECK(m.joints[static_cast<std::size_t>(m.findJoint("O4"))].cut);
@@ -114,16 +134,17 @@ TEST_CASE("topology: tree joints, cut joints, loops and their signs", "[model_bu
   }
   SECTION("thesis robot: the loop closes into the moving link 1")
   {
-    const Model m = thesisRobot<double>().model;
+    const ThesisRobot<double> r = thesisRobot<double>();
+    const Model& m = r.model;
     REQUIRE(m.loops.size() == 1);
     const auto& l = m.loops[0];
     CHECK(l.name == "11");
     CHECK(l.child_link == m.findLink("1"));
     CHECK(l.ancestor == m.findLink("1"));
     CHECK(jointNames(m, l.joints) == V2{"2", "3", "4", "10", "11"});  // joint 1 is outside the loop
-    CHECK(variableJoints(m, m.unknown_variables) == S2{"3", "4", "10"});
-    REQUIRE(m.groups.size() == 1);
-    CHECK(variableJoints(m, m.groups[0].driven) == S2{"2", "11"});
+    CHECK(variableJoints(m, r.task.unknown_variables) == S2{"3", "4", "10"});
+    REQUIRE(r.task.groups.size() == 1);
+    CHECK(variableJoints(m, r.task.groups[0].driven) == S2{"2", "11"});
     CHECK(m.joints[static_cast<std::size_t>(m.findJoint("5"))].nq() == 0);  // fixed
     // Parents before children in the tree order.
     std::vector<bool> placed(m.links.size(), false);
@@ -137,7 +158,7 @@ TEST_CASE("topology: tree joints, cut joints, loops and their signs", "[model_bu
   }
   SECTION("spatial loop: a cylindrical joint has two variables, theta then s")
   {
-    const Model m = spatialLoop<double>(rcccSpec());
+    const Model m = spatialLoop<double>(rcccSpec()).model;
     const auto& c2 = m.joints[static_cast<std::size_t>(m.findJoint("C2"))];
     CHECK(c2.nq() == 2);
     CHECK(c2.var_s == c2.var_theta + 1);
@@ -151,15 +172,17 @@ TEST_CASE("loop groups: loops sharing an unknown are solved together, sharing a 
 {
   {
     const WattSixBar w;
-    const Model m = w.model<double>();
+    const Mechanism<double> mech = w.mechanism<double>();
+    const Model& m = mech.model;
+    const Actuation& task = mech.task;
     REQUIRE(m.loops.size() == 2);
     CHECK(jointNames(m, m.loops[0].joints) == V2{"O2", "A", "B", "O4"});
     CHECK(jointNames(m, m.loops[1].joints) == V2{"O2", "A", "B", "C", "D", "O6"});
-    REQUIRE(m.groups.size() == 1);
-    CHECK(m.groups[0].loops == std::vector<int>{0, 1});
-    CHECK(m.groups[0].rows() == 12);
-    CHECK(variableJoints(m, m.groups[0].unknowns) == S2{"A", "B", "O4", "C", "D", "O6"});
-    CHECK(variableJoints(m, m.groups[0].driven) == S2{"O2"});
+    REQUIRE(task.groups.size() == 1);
+    CHECK(task.groups[0].loops == std::vector<int>{0, 1});
+    CHECK(task.groups[0].rows() == 12);
+    CHECK(variableJoints(m, task.groups[0].unknowns) == S2{"A", "B", "O4", "C", "D", "O6"});
+    CHECK(variableJoints(m, task.groups[0].driven) == S2{"O2"});
   }
   {
     // Two four-bars driven by one crank: they share only the driven joint.
@@ -173,16 +196,16 @@ TEST_CASE("loop groups: loops sharing an unknown are solved together, sharing a 
     addOriginAxis(b, "A2", JointType::Revolute, "crank", "c2", translationXyz(-1, 0, 0), z);
     addOriginAxis(b, "O5", JointType::Revolute, "ground", "r2", translationXyz(-4, 0, 0), z);
     addOriginAxis(b, "B2", JointType::Revolute, "c2", "r2", translationXyz(3.5, 0, 0), z, translationXyz(3, 0, 0));
-    b.setDriven("O2");
     const Model m = b.build();
+    const Actuation task = makeActuation(m, {"O2"});
     REQUIRE(m.loops.size() == 2);
-    REQUIRE(m.groups.size() == 2);
-    CHECK(variableJoints(m, m.groups[0].unknowns) == S2{"A1", "O4", "B1"});
-    CHECK(variableJoints(m, m.groups[1].unknowns) == S2{"A2", "O5", "B2"});
-    CHECK(variableJoints(m, m.groups[0].driven) == S2{"O2"});
-    CHECK(variableJoints(m, m.groups[1].driven) == S2{"O2"});
-    CHECK(m.loops[0].group == 0);
-    CHECK(m.loops[1].group == 1);
+    REQUIRE(task.groups.size() == 2);
+    CHECK(variableJoints(m, task.groups[0].unknowns) == S2{"A1", "O4", "B1"});
+    CHECK(variableJoints(m, task.groups[1].unknowns) == S2{"A2", "O5", "B2"});
+    CHECK(variableJoints(m, task.groups[0].driven) == S2{"O2"});
+    CHECK(variableJoints(m, task.groups[1].driven) == S2{"O2"});
+    CHECK(task.loop_group[0] == 0);
+    CHECK(task.loop_group[1] == 1);
   }
 }
 
@@ -203,8 +226,10 @@ TEST_CASE("bad descriptions throw ModelError naming the element", "[model_builde
     b.addLink("l2");
     joint(b, "j1", "ground", "l1");
     expectModelError([&] { joint(b, "j1", "l1", "l2"); }, Entity::Joint, 1, "duplicate joint name 'j1'");
-    b.addPoint("P", "l1", Vector3::Zero());
-    expectModelError([&] { b.addPoint("P", "l2", Vector3::Zero()); }, Entity::Point, 1, "duplicate point name 'P'");
+    // Points of interest are checked against the model by checkPoints.
+    const std::vector<Point> points{{"P", b.current().findLink("l1"), Vector3::Zero()},
+                                    {"P", b.current().findLink("l2"), Vector3::Zero()}};
+    expectModelError([&] { checkPoints(b.current(), points); }, Entity::Point, 1, "duplicate point name 'P'");
   }
   SECTION("unknown links")
   {
@@ -213,10 +238,21 @@ TEST_CASE("bad descriptions throw ModelError naming the element", "[model_builde
     expectModelError([&] { joint(b, "j1", "nowhere", "l1"); }, Entity::Joint, 0, "unknown parent link 'nowhere'");
     expectModelError([&] { joint(b, "j1", "ground", "nothing"); }, Entity::Joint, 0, "unknown child link 'nothing'");
     expectModelError([&] { joint(b, "j1", "l1", "l1"); }, Entity::Joint, 0, "to itself");
-    expectModelError([&] { b.addPoint("P", "nothing", Vector3::Zero()); }, Entity::Point, 0, "unknown link 'nothing'");
-    expectModelError([&] { b.addLoad("nothing", Vector3::Zero(), Vector3::Zero(), Vector3::Zero()); },
-                     Entity::Load, 0, "unknown link 'nothing'");
-    expectModelError([&] { b.addLoad("ground", Vector3::Zero(), Vector3::Zero(), Vector3::Zero()); },
+    // Points and loads name their links in the run configuration: the JSON loader resolves the
+    // names (points[0], loads[0]: the element's index), checkLoads refuses the ground.
+    {
+      const std::string e = loaderError(R"("points": [{"name": "P", "link": "nothing"}])");
+      INFO("message: " << e);
+      CHECK(e.find("points[0]") != std::string::npos);
+      CHECK(e.find("unknown link 'nothing'") != std::string::npos);
+    }
+    {
+      const std::string e = loaderError(R"("loads": [{"link": "nothing"}])");
+      INFO("message: " << e);
+      CHECK(e.find("loads[0]") != std::string::npos);
+      CHECK(e.find("unknown link 'nothing'") != std::string::npos);
+    }
+    expectModelError([&] { checkLoads(b.current(), std::vector<Load>{{0, Vector3::Zero(), Vector3::Zero(), Vector3::Zero(), false}}); },
                      Entity::Load, 0, "ground");
   }
   SECTION("non-finite values and bad inertia")
@@ -227,7 +263,8 @@ TEST_CASE("bad descriptions throw ModelError naming the element", "[model_builde
     bad.translation().x() = std::numeric_limits<double>::infinity();
     expectModelError([&] { b.addJoint("j1", JointType::Revolute, "ground", "l1", bad, Transform::Identity()); },
                      Entity::Joint, 0, "not finite");
-    expectModelError([&] { b.addPoint("P", "l1", Vector3(0, std::nan(""), 0)); }, Entity::Point, 0, "not finite");
+    expectModelError([&] { checkPoints(b.current(), std::vector<Point>{{"P", 1, Vector3(0, std::nan(""), 0)}}); },
+                     Entity::Point, 0, "not finite");
     Inertia neg;
     neg.mass = -1;
     expectModelError([&] { b.addLink("m", neg); }, Entity::Link, 1, "mass is negative");
@@ -246,8 +283,6 @@ TEST_CASE("bad descriptions throw ModelError naming the element", "[model_builde
     for (const char* l : {"l1", "f1", "f2"}) b.addLink(l);
     joint(b, "j1", "ground", "l1");
     joint(b, "j2", "f1", "f2");
-    b.setDriven("j1");
-    b.setDriven("j2");
     expectModelError([&] { b.build(); }, Entity::Link, 1, "'f1', 'f2'");
   }
   SECTION("a cycle of links away from ground is reported, not followed forever")
@@ -265,44 +300,57 @@ TEST_CASE("bad descriptions throw ModelError naming the element", "[model_builde
     joint(b, "j1", "ground", "l1");
     joint(b, "j2", "l1", "l2");
     joint(b, "j3", "l2", "l3", JointType::Fixed);
-    b.setDriven("j1");
-    expectModelError([&] { b.build(); }, Entity::Joint, 1, "joint 'j2' is neither driven, fixed, nor in a loop");
-    b.setDriven("j2");
-    CHECK_NOTHROW(b.build());
+    // An open tree with a free joint is a valid Model; the task that leaves j2 free is not.
+    const Model m = b.build();
+    expectModelError([&] { (void)makeActuation(m, {"j1"}); }, Entity::Joint, 1,
+                     "joint 'j2' is neither driven, fixed, nor in a loop");
+    CHECK_NOTHROW(makeActuation(m, {"j1", "j2"}));
   }
   SECTION("driving a fixed, unknown, or already driven joint")
   {
+    // The error names the entry of the list of driven joints given to makeActuation.
     ModelBuilder b;
-    for (const char* l : {"l1", "l2"}) b.addLink(l);
+    for (const char* l : {"l1", "l2", "l3", "l4", "l5", "l6"}) b.addLink(l);
     joint(b, "j1", "ground", "l1");
     joint(b, "j2", "l1", "l2", JointType::Fixed);
-    expectModelError([&] { b.setDriven("j2", 4); }, Entity::Joint, 4, "joint 'j2' is fixed and cannot be driven");
-    expectModelError([&] { b.setDriven("j9", 5); }, Entity::Joint, 5, "unknown joint 'j9'");
-    b.setDriven("j1", 0);
-    expectModelError([&] { b.setDriven("j1", 1); }, Entity::Joint, 1, "driven twice");
+    joint(b, "j3", "l2", "l3");
+    joint(b, "j4", "l3", "l4");
+    joint(b, "j5", "l4", "l5");
+    joint(b, "j6", "l5", "l6");
+    const Model m = b.build();
+    expectModelError([&] { (void)makeActuation(m, {"j1", "j3", "j4", "j5", "j2"}); }, Entity::Driven, 4,
+                     "joint 'j2' is fixed and cannot be driven");
+    expectModelError([&] { (void)makeActuation(m, {"j1", "j3", "j4", "j5", "j6", "j9"}); }, Entity::Driven, 5,
+                     "unknown joint 'j9'");
+    expectModelError([&] { (void)makeActuation(m, {"j1", "j1"}); }, Entity::Driven, 1, "driven twice");
   }
 }
 
 TEST_CASE("model.cast keeps the topology and converts the values", "[model_builder][cast]")
 {
-  const Model m = thesisRobot<double>(true).model;
+  const ThesisRobot<double> r = thesisRobot<double>(true);
+  const Model& m = r.model;
   const ModelTpl<float> f = m.cast<float>();
+  const ActuationTpl<float> ft = r.task.cast<float>();
   CHECK(f.name == m.name);
   REQUIRE(f.links.size() == m.links.size());
   REQUIRE(f.joints.size() == m.joints.size());
   CHECK(f.tree_order == m.tree_order);
-  CHECK(f.unknown_variables == m.unknown_variables);
-  CHECK(f.driven_variables == m.driven_variables);
+  CHECK(ft.unknown_variables == r.task.unknown_variables);
+  CHECK(ft.driven_variables == r.task.driven_variables);
   REQUIRE(f.loops.size() == m.loops.size());
   CHECK(f.loops[0].joints == m.loops[0].joints);
   CHECK(f.loops[0].variable_signs == m.loops[0].variable_signs);
   CHECK(f.loops[0].length_scale == float(m.loops[0].length_scale));
-  CHECK(f.groups[0].unknowns == m.groups[0].unknowns);
+  CHECK(ft.groups[0].unknowns == r.task.groups[0].unknowns);
   for (std::size_t j = 0; j < m.joints.size(); ++j) {
     CHECK(f.joints[j].name == m.joints[j].name);
     CHECK(f.joints[j].post.matrix().isApprox(m.joints[j].post.matrix().cast<float>()));
-    CHECK(f.joints[j].driven == m.joints[j].driven);
+    for (int v : {m.joints[j].var_theta, m.joints[j].var_s})
+      if (v >= 0) CHECK(ft.isDriven(v) == r.task.isDriven(v));
   }
-  REQUIRE(f.points.size() == m.points.size());
-  CHECK(f.points[1].position.isApprox(m.points[1].position.cast<float>()));
+  std::vector<PointTpl<float>> fp;
+  for (const auto& p : r.points) fp.push_back(p.cast<float>());
+  REQUIRE(fp.size() == r.points.size());
+  CHECK(fp[1].position.isApprox(r.points[1].position.cast<float>()));
 }

@@ -42,8 +42,8 @@ std::vector<Example> examples()
   {
     // Out-of-plane loads on a planar loop: statically indeterminate components (DESIGN.md 3).
     Example e{"four-bar with out-of-plane loads", fourBarRobot(fb, false), {}};
-    e.robot.builder.addLoad("coupler", Vector3(-1.0, 0.4, 0.3), Vector3(2.0, -1.0, 12.0), Vector3(3.0, -4.0, 1.0));
-    e.robot.builder.addLoad("rocker", Vector3(-0.5, 0.1, -0.2), Vector3(0.0, 0.0, -7.0), Vector3(-1.5, 0.5, 0.0), true);
+    e.robot.load("coupler", Vector3(-1.0, 0.4, 0.3), Vector3(2.0, -1.0, 12.0), Vector3(3.0, -4.0, 1.0));
+    e.robot.load("rocker", Vector3(-0.5, 0.1, -0.2), Vector3(0.0, 0.0, -7.0), Vector3(-1.5, 0.5, 0.0), true);
     e.robot.build();
     e.run = fourBarRun(e.robot, fb, false, 18);
     out.push_back(std::move(e));
@@ -63,7 +63,7 @@ std::vector<Example> examples()
   }
   {
     Example e{"thesis robot with a load and joint accelerations", thesisRobot(), {}};
-    e.robot.builder.addLoad("8", Vector3(0, 0, 0), Vector3(40, -25, 0), Vector3(0, 0, 30));
+    e.robot.load("8", Vector3(0, 0, 0), Vector3(40, -25, 0), Vector3(0, 0, 30));
     e.robot.build();
     e.run = thesisRun(e.robot);
     for (auto& d : e.run.driven) d.acceleration = 2.5;
@@ -91,13 +91,14 @@ std::vector<Example> examples()
 Energy energyAt(const Example& ex, const VectorX& q0, const VectorX& qd0, const VectorX& qdd0, double tau)
 {
   const Model& m = ex.robot.model;
-  Data data(m);
+  const Actuation& task = ex.robot.task;
+  Data data(m, task);
   VectorX q = q0, qd = qd0, qdd = qdd0;
-  for (int v : m.driven_variables) {
+  for (int v : task.driven_variables) {
     q[v] = q0[v] + qd0[v] * tau + 0.5 * qdd0[v] * tau * tau;
     qd[v] = qd0[v] + qdd0[v] * tau;
   }
-  REQUIRE(analyzeKinematics(m, data, q, qd, qdd));
+  REQUIRE(analyzeKinematics(m, task, data, q, qd, qdd));
   return energy(ex.robot, data);
 }
 
@@ -107,13 +108,15 @@ TEST_CASE("Power balance and per-link wrench balance on every step of every exam
 {
   for (const Example& ex : examples()) {
     const Model& m = ex.robot.model;
-    Data data(m);
+    const Actuation& task = ex.robot.task;
+    Data data(m, task);
     VectorX q = ex.run.q_start, qd = VectorX::Zero(m.nv()), qdd = qd;
     double worst_report = 0, worst_links = 0, worst_power = 0, worst_passive = 0;
     for (int step = 1; step <= ex.run.steps; ++step) {
       INFO(ex.name << ", step " << step);
       REQUIRE(runKinematics(ex.robot, ex.run, step, data, q, qd, qdd));
-      const DynamicsReport rep = computeDynamics(m, data, qd);
+      computeDynamics(m, task, data, ex.robot.loads);
+      const DynamicsReport rep = checkDynamics(m, task, data, qd, ex.robot.loads);
       // The library's own report.
       CHECK(rep.wrench_imbalance < 1e-9);
       CHECK(rep.power_residual < 1e-9);
@@ -134,7 +137,7 @@ TEST_CASE("Power balance and per-link wrench balance on every step of every exam
       // Passive joints carry no effort along their axes.
       double big = 0;
       for (const Vector6& w : data.reaction) big = std::max(big, w.norm());
-      for (int v : m.unknown_variables) {
+      for (int v : task.unknown_variables) {
         CHECK(std::abs(data.effort[v]) < 1e-12 * big);
         worst_passive = std::max(worst_passive, std::abs(data.effort[v]) / big);
       }
@@ -145,7 +148,7 @@ TEST_CASE("Power balance and per-link wrench balance on every step of every exam
         p_in += data.effort[v] * qd[v];
         p_scale += std::abs(data.effort[v] * qd[v]);
       }
-      const double p_loads = loadPower(m, data);
+      const double p_loads = loadPower(ex.robot.loads, data);
       p_in += p_loads;
       p_scale += std::abs(p_loads);
       const double rate = std::max(1.0, qd.cwiseAbs().maxCoeff());
@@ -172,10 +175,10 @@ TEST_CASE("staticIndeterminacy: fz, mx, my for planar loops in z = const, nothin
 {
   for (Example& ex : examples()) {
     const Model& m = ex.robot.model;
-    Data data(m);
+    Data data(m, ex.robot.task);
     VectorX q = ex.run.q_start, qd = VectorX::Zero(m.nv()), qdd = qd;
     REQUIRE(runKinematics(ex.robot, ex.run, 1, data, q, qd, qdd));
-    const auto ind = staticIndeterminacy(m, data);
+    const auto ind = staticIndeterminacy(m, ex.robot.task, data);
     INFO(ex.name);
     REQUIRE(ind.size() == m.loops.size());
     for (const auto& ic : ind) {
@@ -199,14 +202,14 @@ TEST_CASE("Out-of-plane loads on a planar loop: the cut joint carries none of th
   for (const Example& ex : examples()) {
     if (ex.name != "four-bar with out-of-plane loads") continue;
     const Model& m = ex.robot.model;
-    Data data(m);
+    Data data(m, ex.robot.task);
     VectorX q = ex.run.q_start, qd = VectorX::Zero(m.nv()), qdd = qd;
     const auto C = static_cast<std::size_t>(m.findJoint("C"));
     const auto A = static_cast<std::size_t>(m.findJoint("A"));
     for (int step = 1; step <= ex.run.steps; ++step) {
       INFO("step " << step);
       REQUIRE(runKinematics(ex.robot, ex.run, step, data, q, qd, qdd));
-      computeDynamics(m, data, qd);
+      computeDynamics(m, ex.robot.task, data, ex.robot.loads);
       double big = 0;
       for (const Vector6& w : data.reaction) big = std::max(big, w.norm());
       for (int k : {2, 3, 4}) CHECK(std::abs(data.reaction[C][k]) < 1e-12 * big);

@@ -101,10 +101,11 @@ struct Comparison {
 Comparison compare(const Robot& r, const KDL::Chain& chain, const VectorX& q, const VectorX& qd,
                    const VectorX& qdd)
 {
-  Data data(r.model);
+  Data data(r.model, r.task);
   VectorX qq = q, qqd = qd, qqdd = qdd;
-  REQUIRE(analyzeKinematics(r.model, data, qq, qqd, qqdd));
-  const DynamicsReport rep = computeDynamics(r.model, data, qd);
+  REQUIRE(analyzeKinematics(r.model, r.task, data, qq, qqd, qqdd));
+  computeDynamics(r.model, r.task, data, r.loads);
+  const DynamicsReport rep = checkDynamics(r.model, r.task, data, qd, r.loads);
   CHECK(rep.wrench_imbalance < 1e-12);
   CHECK(rep.power_residual < 1e-12);
 
@@ -127,7 +128,7 @@ Comparison compare(const Robot& r, const KDL::Chain& chain, const VectorX& q, co
     c.placement = std::max(c.placement, (eig(frames[s].M) - T.linear()).norm());
   }
   KDL::Wrenches f_ext(chain.getNrOfSegments(), KDL::Wrench::Zero());
-  for (const Load& load : r.model.loads) {
+  for (const Load& load : r.loads) {
     const auto s = static_cast<std::size_t>(load.link - 1);
     const Matrix3 R = eig(frames[s].M);
     const Vector3 f = load.in_link_frame ? load.force : Vector3(R.transpose() * load.force);
@@ -153,8 +154,8 @@ TEST_CASE("6-joint spatial arm: driven efforts match KDL's recursive Newton-Eule
   Robot r = spatialArm();
   // An external wrench on the last link, once in the base frame and once in the link frame, at
   // a point off its origin.
-  r.builder.addLoad("L6", Vector3(0.07, -0.03, 0.12), Vector3(4.0, -3.0, 7.5), Vector3(0.6, -0.4, 0.9));
-  r.builder.addLoad("L6", Vector3(-0.02, 0.05, 0.01), Vector3(-1.5, 2.5, 0.5), Vector3(0.2, 0.3, -0.1), true);
+  r.load("L6", Vector3(0.07, -0.03, 0.12), Vector3(4.0, -3.0, 7.5), Vector3(0.6, -0.4, 0.9));
+  r.load("L6", Vector3(-0.02, 0.05, 0.01), Vector3(-1.5, 2.5, 0.5), Vector3(0.2, 0.3, -0.1), true);
   r.build();
   const KDL::Chain chain = kdlChain(r);
   std::mt19937 rng(1985);

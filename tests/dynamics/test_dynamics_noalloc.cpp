@@ -1,4 +1,4 @@
-// computeDynamics allocates nothing per step: every workspace is sized in Data's constructor.
+// computeDynamics (and checkDynamics, its self-checks) allocates nothing per step: every workspace is sized in Data's constructor.
 // Counted two ways, in this translation unit of its own: a replaced global operator new (every
 // form, support/alloc_counter.hpp), and Eigen's EIGEN_RUNTIME_NO_MALLOC check, whose eigen_assert
 // is routed to a counter so that it also works with NDEBUG (Release). Only header templates of the
@@ -30,11 +30,11 @@ struct Counts {
   long news = 0, eigen = 0;
 };
 
-/// Runs every step of the motion; counts the allocations inside computeDynamics only (after a
-/// first step, which may warm up whatever it likes).
+/// Runs every step of the motion; counts the allocations inside computeDynamics and checkDynamics
+/// only (after a first step, which may warm up whatever it likes).
 Counts countSteps(const Robot& r, const Run& run)
 {
-  Data data(r.model);
+  Data data(r.model, r.task);
   VectorX q = run.q_start, qd = VectorX::Zero(r.model.nv()), qdd = qd;
   Counts c;
   for (int step = 1; step <= run.steps; ++step) {
@@ -42,7 +42,9 @@ Counts countSteps(const Robot& r, const Run& run)
     const long n0 = alloc::count, e0 = g_eigen_asserts;
     alloc::counting = true;
     Eigen::internal::set_is_malloc_allowed(false);
-    const DynamicsReport rep = computeDynamics(r.model, data, qd);
+    // The dynamics and its self-checks (one call before the Model / task split).
+    computeDynamics(r.model, r.task, data, r.loads);
+    const DynamicsReport rep = checkDynamics(r.model, r.task, data, qd, r.loads);
     Eigen::internal::set_is_malloc_allowed(true);
     alloc::counting = false;
     if (step > 1) {

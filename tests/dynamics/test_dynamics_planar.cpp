@@ -233,7 +233,7 @@ TEST_CASE("Four-bar with gravity and loads: crank torque and all four reactions 
     r.build();
     const Model& m = r.model;
     const int jA = m.findJoint("A"), jB = m.findJoint("B"), jC = m.findJoint("C"), jD = m.findJoint("D");
-    Data data(m);
+    Data data(m, r.task);
     VectorX q = VectorX::Zero(m.nv()), qd = q, qdd = q;
     const Rot2 drive{20 * kDeg, 3.0, 2.0};  // crank angle on step 1, rate, acceleration
     const double increment = 20 * kDeg;
@@ -254,8 +254,8 @@ TEST_CASE("Four-bar with gravity and loads: crank torque and all four reactions 
     double worst = 0;
     for (int step = 1; step <= 18; ++step) {
       setDrivenState(motion, step, q, qd, qdd);
-      REQUIRE(analyzeKinematics(m, data, q, qd, qdd));
-      computeDynamics(m, data, qd);
+      REQUIRE(analyzeKinematics(m, r.task, data, q, qd, qdd));
+      computeDynamics(m, r.task, data, r.loads);
       const FourBarKinematics k = fourBarKinematics(fb, Rot2{q[r.var("A")], drive.w, drive.al});
       // The closed form and the library describe the same motion.
       REQUIRE(std::abs(data.v[static_cast<std::size_t>(m.findLink("rocker"))][5] - k.rocker.w) < 1e-10);
@@ -292,7 +292,7 @@ TEST_CASE("Slider-crank with gravity and a load: crank torque and every reaction
   r.build();
   const Model& m = r.model;
   const int jA = m.findJoint("A"), jB = m.findJoint("B"), jC = m.findJoint("C"), jP = m.findJoint("P");
-  Data data(m);
+  Data data(m, r.task);
   VectorX q = VectorX::Zero(m.nv()), qd = q, qdd = q;
   const Rot2 drive{30 * kDeg, 3.0, -2.0};
   {
@@ -305,8 +305,8 @@ TEST_CASE("Slider-crank with gravity and a load: crank torque and every reaction
   double worst = 0;
   for (int step = 1; step <= 15; ++step) {
     setDrivenState(motion, step, q, qd, qdd);
-    REQUIRE(analyzeKinematics(m, data, q, qd, qdd));
-    computeDynamics(m, data, qd);
+    REQUIRE(analyzeKinematics(m, r.task, data, q, qd, qdd));
+    computeDynamics(m, r.task, data, r.loads);
     const SliderCrankKinematics k = sliderCrankKinematics(sc, Rot2{q[r.var("A")], drive.w, drive.al});
     REQUIRE(std::abs(q[r.var("P", true)] - k.s) < 1e-10);
     REQUIRE(std::abs(qd[r.var("P", true)] - k.sd) < 1e-10);

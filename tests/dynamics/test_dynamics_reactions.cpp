@@ -57,8 +57,8 @@ double checkOutboard(const Robot& r, const Data& data, const std::vector<int>& j
 TEST_CASE("Open chain: the reaction at every joint is the wrench that accelerates everything outboard, moment about the joint origin")
 {
   Robot r = spatialArm();
-  r.builder.addLoad("L6", Vector3(0.07, -0.03, 0.12), Vector3(4.0, -3.0, 7.5), Vector3(0.6, -0.4, 0.9));
-  r.builder.addLoad("L3", Vector3(-0.02, 0.05, 0.01), Vector3(-1.5, 2.5, 0.5), Vector3(0.2, 0.3, -0.1), true);
+  r.load("L6", Vector3(0.07, -0.03, 0.12), Vector3(4.0, -3.0, 7.5), Vector3(0.6, -0.4, 0.9));
+  r.load("L3", Vector3(-0.02, 0.05, 0.01), Vector3(-1.5, 2.5, 0.5), Vector3(0.2, 0.3, -0.1), true);
   r.build();
   std::vector<int> all;
   for (int j = 0; j < r.model.njoints(); ++j) all.push_back(j);
@@ -72,9 +72,9 @@ TEST_CASE("Open chain: the reaction at every joint is the wrench that accelerate
       qd[i] = 2.5 * u(rng);
       qdd[i] = 6.0 * u(rng);
     }
-    Data data(r.model);
-    REQUIRE(analyzeKinematics(r.model, data, q, qd, qdd));
-    computeDynamics(r.model, data, qd);
+    Data data(r.model, r.task);
+    REQUIRE(analyzeKinematics(r.model, r.task, data, q, qd, qdd));
+    computeDynamics(r.model, r.task, data, r.loads);
     INFO("state " << k);
     const double w = checkOutboard(r, data, all);
     CHECK(w < 1e-10);
@@ -87,16 +87,16 @@ TEST_CASE("The thesis robot's open part: the reactions of joints 5 (fixed), 6, 7
 {
   // No loop passes through joints 5 to 8: what they carry is fixed by the links beyond them.
   Robot r = thesisRobot();
-  r.builder.addLoad("8", Vector3(0.5, 0.2, 0), Vector3(40, -25, 0), Vector3(0, 0, 30));
+  r.load("8", Vector3(0.5, 0.2, 0), Vector3(40, -25, 0), Vector3(0, 0, 30));
   r.build();
   const Run run = thesisRun(r);
-  Data data(r.model);
+  Data data(r.model, r.task);
   VectorX q = run.q_start, qd = VectorX::Zero(r.model.nv()), qdd = qd;
   const std::vector<int> joints{r.model.findJoint("5"), r.model.findJoint("6"), r.model.findJoint("7"),
                                 r.model.findJoint("8")};
   for (int step = 1; step <= run.steps; ++step) {
     REQUIRE(runKinematics(r, run, step, data, q, qd, qdd));
-    computeDynamics(r.model, data, qd);
+    computeDynamics(r.model, r.task, data, r.loads);
     INFO("step " << step);
     CHECK(checkOutboard(r, data, joints) < 1e-10);
   }
@@ -111,13 +111,13 @@ TEST_CASE("Sign conventions on a static pendulum, by hand")
   Robot r;
   r.link("arm", inertia(mass, Vector3(L, 0, 0), 0.01, 0.02, 0.03));
   r.originAxis("pivot", JointType::Revolute, "ground", "arm", Vector3(0, 0, 0.2), Vector3::Zero(), Vector3::UnitZ());
-  r.builder.setDriven("pivot");
+  r.driven = {"pivot"};
   r.builder.setGravity(Vector3(0, -g, 0));
   r.build();
-  Data data(r.model);
+  Data data(r.model, r.task);
   VectorX q = VectorX::Zero(1), qd = q, qdd = q;
-  REQUIRE(analyzeKinematics(r.model, data, q, qd, qdd));
-  computeDynamics(r.model, data, qd);
+  REQUIRE(analyzeKinematics(r.model, r.task, data, q, qd, qdd));
+  computeDynamics(r.model, r.task, data, r.loads);
   Vector6 expected;
   expected << 0, mass * g, 0, 0, 0, mass * g * L;
   CHECK((data.reaction[0] - expected).norm() < 1e-12);
@@ -131,14 +131,14 @@ TEST_CASE("Sign conventions on a static pendulum, by hand")
   Robot r2;
   r2.link("arm", inertia(mass, Vector3(L, 0, 0), 0.01, 0.02, 0.03));
   r2.originAxis("pivot", JointType::Revolute, "ground", "arm", Vector3::Zero(), Vector3::Zero(), Vector3::UnitZ());
-  r2.builder.setDriven("pivot");
+  r2.driven = {"pivot"};
   r2.builder.setGravity(Vector3(0, -g, 0));
-  r2.builder.addLoad("arm", Vector3(2 * L, 0, 0), Vector3(0, -F, 0), Vector3::Zero(), true);
+  r2.load("arm", Vector3(2 * L, 0, 0), Vector3(0, -F, 0), Vector3::Zero(), true);
   r2.build();
-  Data d2(r2.model);
+  Data d2(r2.model, r2.task);
   q[0] = kPi / 2;
-  REQUIRE(analyzeKinematics(r2.model, d2, q, qd, qdd));
-  computeDynamics(r2.model, d2, qd);
+  REQUIRE(analyzeKinematics(r2.model, r2.task, d2, q, qd, qdd));
+  computeDynamics(r2.model, r2.task, d2, r2.loads);
   expected << -F, mass * g, 0, 0, 0, 2 * L * F;
   CHECK((d2.reaction[0] - expected).norm() < 1e-12);
 }

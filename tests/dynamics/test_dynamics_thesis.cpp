@@ -1,15 +1,28 @@
-// The thesis example (Appendix B): the forces and torques that the 1985 program printed for the
-// open-chain joints 6, 7, 8, reproduced to their 3 printed significant digits on every printed
-// step. Reference values come only from tests/data/kulkarni1985/joint_forces.csv and
-// joint_torques.csv (copies of reference/appendix_b).
+// Fit-consistency regression on the thesis example (Appendix B): the forces and torques that the
+// 1985 program printed for the open-chain joints 6, 7, 8, reproduced to their 3 printed
+// significant digits on every printed step. Reference values come only from
+// tests/data/kulkarni1985/joint_forces.csv and joint_torques.csv (copies of reference/appendix_b).
 //
-// The robot: reference/appendix_b (data/kulkarni1985/config.json when it is there, else the same
-// robot built here), with links 6, 7, 8 of mass 10, centre of mass (-2, 0, 0) in their distal
-// frames, Izz 1, 1, 0, and gravity (0, +32.2, 0) with inch lengths (appendix_b/README.md,
-// "Dynamics"; params.json "dynamics_conventions").
+// What this does and does not show: the inertial data of links 6, 7, 8 (mass 10, centre of mass
+// (-2, 0, 0), Izz 1, 1, 0) and the sign convention of the print's Izz * alpha terms (the factors
+// c_L below) were both identified from these same printed numbers (config.json: "identified from
+// the printed forces and torques"). Reproducing the print therefore confirms that the library,
+// with the fitted data and convention, still gives what the fit was made to give: a regression
+// test of that fit's consistency, not an independent validation of the dynamics (for that see
+// test_dynamics_kdl, test_dynamics_planar, test_dynamics_reactions and the virtual-work check in
+// test_dynamics_statics). Only the kinematic data and the program's loop state are independent of
+// the fit, and the inertial data of the loop's links (1, 2, 3, 4, 5, 10) are presumed and do not
+// reach joints 6, 7, 8.
 //
-// The 1985 program's conventions, converted here from the library's reaction R_j (the wrench of
-// link j-1 on link j, moment about joint j's origin o_j, base frame):
+// The robot: reference/appendix_b, both from data/kulkarni1985/config.json (which must give the
+// inertial data and gravity below) and as built here (thesis_robot.hpp), with links 6, 7, 8 of
+// mass 10, centre of mass (-2, 0, 0) in their distal frames, Izz 1, 1, 0, and gravity
+// (0, +32.2, 0) with inch lengths (appendix_b/README.md, "Dynamics"; params.json
+// "dynamics_conventions").
+//
+// The 1985 program's conventions (fitted to the print, see above), converted here from the
+// library's reaction R_j (the wrench of link j-1 on link j, moment about joint j's origin o_j,
+// base frame):
 // - printed force at joint j = the force that the outer links exert on link j-1, resolved in link
 //   j-1's frame (the DH frame at joint j): R_{j-1}^T * (-f_j);
 // - printed torque at joint j = the moment about o_j of the outer links on link j-1, except that
@@ -21,15 +34,18 @@
 // Checked on joint 8, step 1: printed (6020, -4560), -3570; the library gives (6018.25, -4557.12),
 // -3565.96.
 //
-// Two comparisons (see compareWithPrint): the library's dynamics on the 1985 program's own loop
-// state (its closed-loop table) must give every printed value to half a unit of its third digit,
-// within what the reconstruction leaves open (g = 32.2 +- 0.02, propagated value by value); the
-// library's whole analysis must do so up to, in addition, the effect of the 1985 program's
-// single-precision loop accelerations (about 1e-4 relative), measured value by value as the
-// difference between the two. Measured (WARN lines): worst |difference| / (half a unit) 1.004 on
-// the program's loop state, 1.76 with the library's own loop solution: without those two
-// allowances, 2 and 4 of the 39 values respectively land just outside half a unit.
+// One comparison is asserted (see compareWithPrint): the library's dynamics on the 1985 program's
+// own loop state (its closed-loop table) must give every printed value to half a unit of its
+// third digit, within what the reconstruction leaves open (g = 32.2 +- 0.02, propagated value by
+// value). The library's whole analysis (its own loop solution) is only measured against the
+// print and reported: the 1985 program's single-precision loop accelerations (about 1e-4
+// relative) separate the two, and a bound of half a unit plus that measured separation would
+// follow from the first check by the triangle inequality, so it would assert nothing more.
+// Measured (WARN lines): worst |difference| / (half a unit) 1.004 on the program's loop state,
+// 1.76 with the library's own loop solution: without the allowances, 2 and 4 of the 39 values
+// respectively land just outside half a unit.
 
+#include "test_paths.hpp"
 #include "catch.hpp"
 #include "support/dynamics_reference.hpp"
 
@@ -161,32 +177,36 @@ struct Outcome {
 };
 
 /// Two comparisons per printed value:
-/// - "print state": the library's dynamics on the 1985 program's own loop state (q, qd, qdd of
-///   joints 3, 4, 10 from its closed-loop table; driven joints as prescribed) must reproduce the
-///   print to half a unit of its third significant digit;
-/// - "exact": the library's whole analysis (its own loop solution). The 1985 program's loop
-///   accelerations differ from the exact ones by up to about 1e-4 relative (single precision:
-///   see the closed-loop table, and appendix_b/README.md: "4-5 digits in qdd"), which moves the
-///   printed forces and torques by up to about a third of a unit of their third digit. So the exact
-///   result must be within half a unit plus that propagated difference, measured per value as
-///   |exact - print state|.
-Outcome compareWithPrint(const Model& m, const std::vector<DrivenMotion>& motion, const VectorX& q_start,
-                         int steps)
+/// - "print state" (checked): the library's dynamics on the 1985 program's own loop state (q, qd,
+///   qdd of joints 3, 4, 10 from its closed-loop table; driven joints as prescribed) must
+///   reproduce the print to half a unit of its third significant digit, plus the value's
+///   uncertainty from g +- 0.02;
+/// - "exact" (measured only, Outcome::worst_exact and outside_exact): the library's whole analysis
+///   (its own loop solution). The 1985 program's loop accelerations differ from the exact ones by
+///   up to about 1e-4 relative (single precision: see the closed-loop table, and
+///   appendix_b/README.md: "4-5 digits in qdd"), which moves the printed forces and torques by up
+///   to about a third of a unit of their third digit. A check |exact - print| <= tol + u +
+///   |exact - print state| cannot fail once the first one passes (triangle inequality), so there
+///   is none.
+Outcome compareWithPrint(const Model& m, const Actuation& task, const std::vector<DrivenMotion>& motion,
+                         const VectorX& q_start, int steps)
 {
   const auto forces = readPrinted("joint_forces.csv", {"step", "joint", "fx", "fy", "fz", "note"});
   const auto torques = readPrinted("joint_torques.csv", {"step", "joint", "tx", "ty", "tz", "note"});
   const auto loop = readLoopTable();
   // The reconstruction's gravity is 32.2 +- 0.02 (appendix_b/params.json, "gravity"): the same
   // robot with g = 32.22 gives the uncertainty that this leaves in each printed value.
+  // (A copy keeps the Model's identity, so the same task serves it.)
   Model m_g = m;
   m_g.gravity *= (32.2 + 0.02) / 32.2;
-  Data data(m), data_p(m), data_g(m_g);
+  Data data(m, task), data_p(m, task), data_g(m_g, task);
   VectorX q = q_start, qd = VectorX::Zero(m.nv()), qdd = qd;
   std::map<std::pair<int, std::string>, Converted> exact, printed_state, printed_state_g;
   for (int step = 1; step <= steps; ++step) {
     setDrivenState(motion, step, q, qd, qdd);
-    REQUIRE(analyzeKinematics(m, data, q, qd, qdd));
-    const DynamicsReport rep = computeDynamics(m, data, qd);
+    REQUIRE(analyzeKinematics(m, task, data, q, qd, qdd));
+    computeDynamics(m, task, data);
+    const DynamicsReport rep = checkDynamics(m, task, data, qd);
     CHECK(rep.wrench_imbalance < 1e-9);
     CHECK(rep.power_residual < 1e-9);
     VectorX qp = q, qdp = qd, qddp = qdd;
@@ -201,14 +221,19 @@ Outcome compareWithPrint(const Model& m, const std::vector<DrivenMotion>& motion
       qdp[v] = row.qd;
       qddp[v] = row.qdd;
     }
+    // The program's loop state closes the loop to its 7 printed digits, not to the solver's
+    // tolerance: the dynamics is evaluated on it on purpose, so these Data are marked closed by
+    // hand (updatePlacements alone leaves a model with loops unclosed).
     updatePlacements(m, data_p, qp);
     updateVelocities(m, data_p, qdp);
     updateAccelerations(m, data_p, qdp, qddp);
-    computeDynamics(m, data_p, qdp);
+    data_p.closed = true;
+    computeDynamics(m, task, data_p);
     updatePlacements(m_g, data_g, qp);
     updateVelocities(m_g, data_g, qdp);
     updateAccelerations(m_g, data_g, qdp, qddp);
-    computeDynamics(m_g, data_g, qdp);
+    data_g.closed = true;
+    computeDynamics(m_g, task, data_g);
     for (const char* j : {"6", "7", "8"}) {
       exact[{step, j}] = toProgram(m, data, m.findJoint(j));
       printed_state[{step, j}] = toProgram(m, data_p, m.findJoint(j));
@@ -229,7 +254,6 @@ Outcome compareWithPrint(const Model& m, const std::vector<DrivenMotion>& motion
       return;
     }
     CHECK(std::abs(ps - p) <= tol + u);
-    CHECK(std::abs(ex - p) <= tol + u + std::abs(ex - ps));
     out.worst_print_state = std::max(out.worst_print_state, std::abs(ps - p) / tol);
     if (std::abs(ps - p) > tol) ++out.outside_print_state;
     if (std::abs(ex - p) > tol) ++out.outside_exact;
@@ -254,55 +278,44 @@ Outcome compareWithPrint(const Model& m, const std::vector<DrivenMotion>& motion
 
 }  // namespace
 
-TEST_CASE("Thesis example, built in the test: joints 6, 7, 8 forces and torques match the 1985 print")
+TEST_CASE("Fit-consistency regression: the thesis robot built in the test reproduces the 1985 print of joints 6, 7, 8 that its inertial data were fitted to")
 {
   Robot r = thesisRobot();
   r.build();
   const Run run = thesisRun(r);
-  const Outcome o = compareWithPrint(r.model, run.driven, run.q_start, run.steps);
+  const Outcome o = compareWithPrint(r.model, r.task, run.driven, run.q_start, run.steps);
   // 4 force steps x 3 joints x 2 in-plane components, 5 torque steps x 3 joints.
   CHECK(o.compared == 4 * 3 * 2 + 5 * 3);
   WARN("thesis (built here): " << o.compared << " printed values; worst |difference| / (half a unit of the 3rd digit): "
                                << o.worst_print_state << " on the program's loop state, " << o.worst_exact
-                               << " with the library's own; beyond half a unit: " << o.outside_print_state
-                               << " and " << o.outside_exact);
+                               << " with the library's own (measured only); beyond half a unit: "
+                               << o.outside_print_state << " and " << o.outside_exact);
 }
 
-TEST_CASE("Thesis example from data/kulkarni1985/config.json: joints 6, 7, 8 match the 1985 print")
+TEST_CASE("Fit-consistency regression: the thesis robot of data/kulkarni1985/config.json reproduces the 1985 print of joints 6, 7, 8 that its inertial data were fitted to")
 {
   const std::string path = std::string(MIXEDLOOP_SOURCE_DIR) + "/data/kulkarni1985/config.json";
-  if (!std::filesystem::exists(path)) {
-    WARN("no " << path << " yet: only the robot built in the test is compared");
-    return;
-  }
+  INFO(path);
+  REQUIRE(std::filesystem::exists(path));
   RunConfig cfg;
   REQUIRE_NOTHROW(cfg = loadRunConfig(path));
-  Model& m = cfg.model;
-  // The configuration describes the kinematics; the inertial data of links 6, 7, 8 and gravity
-  // are the dynamics' (appendix_b/README.md). If the file gives them, they must be these.
-  const Inertia in = inertia(10, Vector3(-2, 0, 0), 0, 0, 1);
+  const Model& m = cfg.model;
+  // The configuration gives the inertial data of links 6, 7, 8 and gravity (the values fitted to
+  // the print, appendix_b/README.md): they must be these.
   for (const char* name : {"6", "7", "8"}) {
     const int l = m.findLink(name);
     REQUIRE(l > 0);
-    Inertia& li = m.links[static_cast<std::size_t>(l)].inertia;
-    if (li.mass == 0) {
-      li = in;
-      if (std::string(name) == "8") li.inertia(2, 2) = 0;
-    } else {
-      INFO("link " << name << " in " << path);
-      CHECK(li.mass == 10);
-      CHECK(li.com == Vector3(-2, 0, 0));
-      if (std::string(name) != "8") CHECK(li.inertia(2, 2) == 1);
-    }
+    const Inertia& li = m.links[static_cast<std::size_t>(l)].inertia;
+    INFO("link " << name);
+    REQUIRE(li.mass == 10);
+    REQUIRE(li.com == Vector3(-2, 0, 0));
+    REQUIRE(li.inertia(2, 2) == (std::string(name) == "8" ? 0.0 : 1.0));
   }
-  if (m.gravity.isZero())
-    m.gravity = Vector3(0, 32.2, 0);
-  else
-    CHECK((m.gravity - Vector3(0, 32.2, 0)).norm() < 1e-12);
-  const Outcome o = compareWithPrint(m, cfg.motion, cfg.q_start, cfg.steps);
+  REQUIRE((m.gravity - Vector3(0, 32.2, 0)).norm() < 1e-12);
+  const Outcome o = compareWithPrint(m, cfg.actuation, cfg.motion, cfg.q_start, cfg.steps);
   CHECK(o.compared == 4 * 3 * 2 + 5 * 3);
   WARN("thesis (config.json): " << o.compared << " printed values; worst |difference| / (half a unit of the 3rd digit): "
                                 << o.worst_print_state << " on the program's loop state, " << o.worst_exact
-                                << " with the library's own; beyond half a unit: " << o.outside_print_state
-                               << " and " << o.outside_exact);
+                                << " with the library's own (measured only); beyond half a unit: "
+                                << o.outside_print_state << " and " << o.outside_exact);
 }

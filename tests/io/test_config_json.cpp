@@ -1,8 +1,10 @@
 // The JSON run configuration (DESIGN.md section 4): defaults, angle units, cylindrical arrays,
 // placements, the link output frame, and the key path named by every error.
 
+#include "test_paths.hpp"
 #include "catch.hpp"
 #include "io/csv_reader.hpp"
+#include "support/thesis_robot.hpp"
 
 #include <mixedloop/io.hpp>
 
@@ -11,6 +13,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <set>
 #include <string>
 
 using namespace mixedloop;
@@ -88,8 +91,8 @@ TEST_CASE("defaults of an almost empty configuration")
   CHECK(c.output_frame == OutputFrame::Base);
   CHECK(c.steps == 3);
   CHECK(c.model.gravity.isZero(0.0));
-  CHECK(c.model.points.empty());
-  CHECK(c.model.loads.empty());
+  CHECK(c.points.empty());
+  CHECK(c.loads.empty());
   const SolverSettings dflt;
   CHECK(c.solver.tolerance == dflt.tolerance);
   CHECK(c.solver.max_iterations == dflt.max_iterations);
@@ -197,12 +200,12 @@ TEST_CASE("links, inertia, points, loads, gravity, output and solver")
   Matrix3 expected;
   expected << 0.1, -0.01, 0.02, -0.01, 0.2, -0.03, 0.02, -0.03, 0.3;  // ixy is the (x, y) entry
   CHECK(in.inertia == expected);
-  REQUIRE(c.model.loads.size() == 2);
-  CHECK_FALSE(c.model.loads[0].in_link_frame);
-  CHECK(c.model.loads[0].point == Vector3(1, 0, 0));
-  CHECK(c.model.loads[0].moment.isZero(0.0));
-  CHECK(c.model.loads[1].in_link_frame);
-  CHECK(c.model.loads[1].moment == Vector3(4, 5, 6));
+  REQUIRE(c.loads.size() == 2);
+  CHECK_FALSE(c.loads[0].in_link_frame);
+  CHECK(c.loads[0].point == Vector3(1, 0, 0));
+  CHECK(c.loads[0].moment.isZero(0.0));
+  CHECK(c.loads[1].in_link_frame);
+  CHECK(c.loads[1].moment == Vector3(4, 5, 6));
   CHECK(c.model.gravity == Vector3(0, -9.81, 0));
   CHECK(c.output_directory == "results");
   CHECK(c.output_frame == OutputFrame::Link);
@@ -211,8 +214,8 @@ TEST_CASE("links, inertia, points, loads, gravity, output and solver")
   CHECK(c.solver.dead_point_tolerance == 1e-5);
   CHECK(c.name == "demo");
   CHECK(c.model.name == "demo");
-  REQUIRE(c.model.points.size() == 1);
-  CHECK(c.model.points[0].position == Vector3(-1.5, 0.5, 0));
+  REQUIRE(c.points.size() == 1);
+  CHECK(c.points[0].position == Vector3(-1.5, 0.5, 0));
 }
 
 TEST_CASE("errors name the file and the key path")
@@ -377,9 +380,9 @@ TEST_CASE("robot: with a URDF, \"ground\" also names its root link")
   const std::string dir = std::string(MIXEDLOOP_TEST_DATA_DIR) + "/io";
   const RunConfig c = parseRunConfig(j.dump(), dir + "/pendulum.json", dir);
   REQUIRE(c.model.links.front().name == "base");
-  REQUIRE(c.model.points.size() == 2);
-  CHECK(c.model.points[0].link == 0);
-  CHECK(c.model.links[static_cast<std::size_t>(c.model.points[1].link)].name == "arm");
+  REQUIRE(c.points.size() == 2);
+  CHECK(c.points[0].link == 0);
+  CHECK(c.model.links[static_cast<std::size_t>(c.points[1].link)].name == "arm");
   CHECK(c.model.links[static_cast<std::size_t>(c.model.findLink("arm"))].inertia.mass == 1.0);
   // units.angle applies to the run file's numbers; the URDF itself is in radians.
   CHECK(drivenOf(c, var(c.model, "swing")).position == Approx(kPi / 2));
@@ -423,7 +426,7 @@ TEST_CASE("output frame link: point vectors and link rates resolved in the link 
   const auto pb = readCsv(root + "/base/points.csv"), pl = readCsv(root + "/link/points.csv");
   REQUIRE(pb.rows.size() == pl.rows.size());
   REQUIRE(pb.rows.size() == 3);
-  const Vector3 local = c.model.points[0].position;
+  const Vector3 local = c.points[0].position;
   auto vec = [](const std::map<std::string, std::string>& r, const char* a, const char* b, const char* cc) {
     return Vector3(toNumber(r.at(a)), toNumber(r.at(b)), toNumber(r.at(cc)));
   };
@@ -450,4 +453,43 @@ TEST_CASE("output frame link: point vectors and link rates resolved in the link 
     CHECK((vec(lb.rows[i], "wx", "wy", "wz") - vec(ll.rows[i], "wx", "wy", "wz")).norm() <= 1e-12);
     CHECK((vec(lb.rows[i], "alpha_x", "alpha_y", "alpha_z") - vec(ll.rows[i], "alpha_x", "alpha_y", "alpha_z")).norm() <= 1e-12);
   }
+}
+
+TEST_CASE("data/kulkarni1985/config.json and the tests' thesis robot (thesis_robot.hpp) are the same mechanism")
+{
+  // tests/support/thesis_robot.hpp defines the thesis robot in code for the tests and benchmarks;
+  // its data must be those of the project's configuration. Matched by name: the two list their
+  // links and joints in different orders.
+  const RunConfig c = loadRunConfig(std::string(MIXEDLOOP_SOURCE_DIR) + "/data/kulkarni1985/config.json");
+  const Model& a = c.model;
+  const Model b = test::thesisMechanism<double>();
+  REQUIRE(a.nlinks() == b.nlinks());
+  REQUIRE(a.njoints() == b.njoints());
+  for (const auto& lb : b.links) {
+    INFO("link " << lb.name);
+    const int la = a.findLink(lb.name);
+    REQUIRE(la >= 0);
+    const Inertia& ia = a.links[static_cast<std::size_t>(la)].inertia;
+    CHECK(ia.mass == lb.inertia.mass);
+    CHECK(ia.com == lb.inertia.com);
+    CHECK(ia.inertia == lb.inertia.inertia);
+  }
+  const auto linkName = [](const Model& m, int l) { return m.links[static_cast<std::size_t>(l)].name; };
+  for (const auto& jb : b.joints) {
+    INFO("joint " << jb.name);
+    const int ja_index = a.findJoint(jb.name);
+    REQUIRE(ja_index >= 0);
+    const auto& ja = a.joints[static_cast<std::size_t>(ja_index)];
+    CHECK(ja.type == jb.type);
+    CHECK(linkName(a, ja.parent) == linkName(b, jb.parent));
+    CHECK(linkName(a, ja.child) == linkName(b, jb.child));
+    CHECK((ja.pre.matrix() - jb.pre.matrix()).cwiseAbs().maxCoeff() <= 1e-12);
+    CHECK((ja.post.matrix() - jb.post.matrix()).cwiseAbs().maxCoeff() <= 1e-12);
+  }
+  CHECK(a.gravity == b.gravity);
+  std::set<std::string> driven;
+  for (int v : c.actuation.driven_variables)
+    driven.insert(a.joints[static_cast<std::size_t>(a.variables[static_cast<std::size_t>(v)].joint)].name);
+  const auto& expected = test::thesisDrivenJoints();
+  CHECK(driven == std::set<std::string>(expected.begin(), expected.end()));
 }

@@ -1,6 +1,7 @@
 // The step tables: shortest round-trip numbers, CSV quoting, headers and rows, and a step loop
 // (setDrivenState, analyzeKinematics, writeStep) that allocates nothing once warmed up.
 
+#include "test_paths.hpp"
 #include "support/alloc_counter.hpp"  // the counting operator new of this executable
 
 #include "catch.hpp"
@@ -156,7 +157,7 @@ TEST_CASE("tables: headers, one row per step and entity, angles in units.angle")
   }
   const auto points = readCsv(dir + "/points.csv");
   CHECK(points.header.size() == 12);
-  CHECK(points.rows.size() == static_cast<std::size_t>(c.steps) * c.model.points.size());
+  CHECK(points.rows.size() == static_cast<std::size_t>(c.steps) * c.points.size());
   const auto links = readCsv(dir + "/links.csv");
   CHECK(links.header == std::vector<std::string>{"step", "link", "wx", "wy", "wz", "alpha_x", "alpha_y", "alpha_z"});
   CHECK(links.rows.size() == static_cast<std::size_t>(c.steps * (c.model.nlinks() - 1)));  // not ground
@@ -197,9 +198,9 @@ TEST_CASE("the step loop allocates nothing per step")
   const std::string dir = std::string(MIXEDLOOP_BINARY_DIR) + "/io_noalloc";
   fs::remove_all(dir);
   const Model& m = c.model;
-  Data data(m);
+  Data data(m, c.actuation);
   VectorX q = c.q_start, qd = VectorX::Zero(m.nv()), qdd = VectorX::Zero(m.nv());
-  StepTables tables(m, c.units, c.output_frame);
+  StepTables tables(m, c.points, c.units, c.output_frame);
   tables.open(dir);
   const std::size_t capacity = tables.capacity();
   // The same loop as runAnalysis, over many steps.
@@ -209,7 +210,7 @@ TEST_CASE("the step loop allocates nothing per step")
   for (int step = 1; step <= steps; ++step) {
     const long before = alloc::count.load();
     setDrivenState(c.motion, step, q, qd, qdd);
-    const LoopClosureResult r = analyzeKinematics(m, data, q, qd, qdd, c.solver);
+    const LoopClosureResult r = analyzeKinematics(m, c.actuation, data, q, qd, qdd, c.solver);
     REQUIRE(r);
     tables.writeStep(step, data, q, qd, qdd);
     during += alloc::count.load() - before;
@@ -235,17 +236,18 @@ TEST_CASE("a model without loops gets one solver row per step with the loop fiel
   b.addLink("arm");
   const auto dh = dhPlacement<double>(2.0, 0.0, 0.0, 0.0);
   b.addJoint("shoulder", JointType::Revolute, "ground", "arm", dh.first, dh.second);
-  b.setDriven("shoulder");
   const Model m = b.build();
-  Data data(m);
+  const Actuation task = makeActuation(m, {"shoulder"});
+  const std::vector<Point> points;  // none
+  Data data(m, task);
   VectorX q = VectorX::Constant(m.nv(), 0.3), qd = VectorX::Constant(m.nv(), 1.5), qdd = qd;
   const std::string dir = std::string(MIXEDLOOP_BINARY_DIR) + "/io_no_loops";
   fs::remove_all(dir);
   {
-    StepTables tables(m, Units{}, OutputFrame::Base);
+    StepTables tables(m, points, Units{}, OutputFrame::Base);
     tables.open(dir);
     for (int step = 1; step <= 3; ++step) {
-      REQUIRE(analyzeKinematics(m, data, q, qd, qdd));
+      REQUIRE(analyzeKinematics(m, task, data, q, qd, qdd));
       DynamicsReport rep;
       rep.wrench_imbalance = 0.25 * step;
       rep.power_residual = 0.5;

@@ -16,6 +16,7 @@
 //   acceleration) about the common z axis of this planar robot, and the printed value must in
 //   fact be off.
 
+#include "test_paths.hpp"
 #include "catch.hpp"
 #include "cli/run_command.hpp"
 #include "io/csv_reader.hpp"

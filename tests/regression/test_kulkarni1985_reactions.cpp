@@ -4,9 +4,11 @@
 // level. The conversion of these reactions into the 1985 program's conventions and the match with
 // its printed forces and torques of joints 6, 7, 8 is tests/dynamics/test_dynamics_thesis.cpp.
 
+#include "test_paths.hpp"
 #include "catch.hpp"
 #include "io/csv_reader.hpp"
 
+#include <mixedloop/io.hpp>
 #include <mixedloop/mixedloop.hpp>
 
 #include <filesystem>
@@ -31,13 +33,15 @@ TEST_CASE("thesis example: reactions.csv holds the library's reactions, efforts 
   const Model& m = config.model;
   REQUIRE(reactions.rows.size() == static_cast<std::size_t>(config.steps * m.njoints()));
 
-  Data data(m);
+  const Actuation& task = config.actuation;
+  Data data(m, task);
   VectorX q = config.q_start, qd = VectorX::Zero(m.nv()), qdd = VectorX::Zero(m.nv());
   std::size_t row = 0;
   for (int step = 1; step <= config.steps; ++step) {
     setDrivenState(config.motion, step, q, qd, qdd);
-    REQUIRE(analyzeKinematics(m, data, q, qd, qdd, config.solver));
-    const DynamicsReport report = computeDynamics(m, data, qd);
+    REQUIRE(analyzeKinematics(m, task, data, q, qd, qdd, config.solver));
+    computeDynamics(m, task, data, config.loads);
+    const DynamicsReport report = checkDynamics(m, task, data, qd, config.loads);
     for (int j = 0; j < m.njoints(); ++j, ++row) {
       const auto& r = reactions.rows[row];
       const auto& joint = m.joints[static_cast<std::size_t>(j)];
@@ -55,7 +59,7 @@ TEST_CASE("thesis example: reactions.csv holds the library's reactions, efforts 
       CHECK(effort == data.effort[joint.var_theta]);
       // The effort is the moment about the joint axis (base z for this planar robot).
       CHECK(effort == Approx(data.reaction[static_cast<std::size_t>(j)][5]).margin(1e-9 * std::abs(effort) + 1e-9));
-      if (!joint.driven) CHECK(std::abs(effort) < 1e-10 * data.reaction[static_cast<std::size_t>(j)].norm());
+      if (!task.isDriven(joint.var_theta)) CHECK(std::abs(effort) < 1e-10 * data.reaction[static_cast<std::size_t>(j)].norm());
     }
     const auto& s = solver.rows[static_cast<std::size_t>(step - 1)];
     CHECK(std::stod(s.at("wrench_imbalance")) == report.wrench_imbalance);

@@ -58,14 +58,15 @@ double closedFormError(const ModelTpl<S>& m, const V& q, const V& qd, const V& q
 /// q with every unknown set from the closed form and then offset by +-`offset` (alternating),
 /// as an estimate; the driven entries from the closed form too.
 template <typename S>
-VectorXTpl<S> estimateFrom(const ModelTpl<S>& m, const std::vector<VariableMap>& maps,
-                           const std::vector<Motion1>& coords, double offset)
+VectorXTpl<S> estimateFrom(const ModelTpl<S>& m, const ActuationTpl<S>& task,
+                           const std::vector<VariableMap>& maps, const std::vector<Motion1>& coords,
+                           double offset)
 {
   VectorXTpl<S> q = VectorXTpl<S>::Zero(m.nv());
   int k = 0;
   for (const auto& vm : maps) {
     const int i = var(m, vm.joint, vm.s);
-    const bool driven = m.variables[static_cast<std::size_t>(i)].driven;
+    const bool driven = task.isDriven(i);
     q[i] = S(mapped(vm, coords).q + (driven ? 0.0 : (k++ % 2 ? -offset : offset)));
   }
   return q;

@@ -6,6 +6,8 @@
 // Every robot here carries mass on every moving link; the spatial ones have full inertia tensors
 // (products of inertia) and centres of mass off every axis.
 
+#include "thesis_robot.hpp"
+
 #include <mixedloop/mixedloop.hpp>
 
 #include <cmath>
@@ -47,12 +49,34 @@ struct LinkSpec {
   Inertia inertia;
 };
 
-/// A robot under construction: the builder, and what was given to it.
+/// A robot under construction: the builder, and what was given to it; then the built Model, the
+/// task driving `driven`, and the loads on it.
 struct Robot {
   ModelBuilder builder;
   std::vector<LinkSpec> links;   // moving links, in the order added (model index = position + 1)
   std::vector<JointSpec> joints; // in the order added (= model.joints indices)
+  std::vector<std::string> driven;
+  struct LoadSpec {
+    std::string link;
+    Load load;
+  };
+  std::vector<LoadSpec> load_specs;
   Model model;
+  Actuation task;
+  std::vector<Load> loads;
+
+  /// A load on the named link (point in its frame; force and moment in the base frame, or in the
+  /// link's frame when `in_link_frame`).
+  void load(const std::string& link, const Vector3& point, const Vector3& force, const Vector3& moment,
+            bool in_link_frame = false)
+  {
+    Load l;
+    l.point = point;
+    l.force = force;
+    l.moment = moment;
+    l.in_link_frame = in_link_frame;
+    load_specs.push_back({link, l});
+  }
 
   void link(const std::string& name, const Inertia& in)
   {
@@ -95,7 +119,17 @@ struct Robot {
     builder.addJoint(name, type, parent, child, pl.first, pl.second);
     joints.push_back(j);
   }
-  void build() { model = builder.build(); }
+  void build()
+  {
+    model = builder.build();
+    task = makeActuation(model, driven);
+    loads.clear();
+    for (const auto& s : load_specs) {
+      loads.push_back(s.load);
+      loads.back().link = model.findLink(s.link);
+    }
+    checkLoads(model, loads);
+  }
 
   int var(const std::string& joint, bool s = false) const
   {
@@ -144,7 +178,7 @@ inline Robot spatialArm()
   r.originAxis("J5", JointType::Revolute, "L4", "L5", Vector3(0.0, 0.15, 0.1), Vector3(-0.4, 0.3, 0.2),
                Vector3(1.0, -0.5, 0.2));
   r.dh("J6", JointType::Revolute, "L5", "L6", 0.20, 0.7, 0.0, 0.10);
-  for (const char* j : {"J1", "J2", "J3", "J4", "J5", "J6"}) r.builder.setDriven(j);
+  r.driven = {"J1", "J2", "J3", "J4", "J5", "J6"};
   r.builder.setGravity(Vector3(0.3, -0.2, -9.81));
   return r;
 }
@@ -162,7 +196,7 @@ inline Robot thesisOpenChain()
   r.dh("6", JointType::Revolute, "ground", "6", 3.45, 0);
   r.dh("7", JointType::Revolute, "6", "7", 2.00, 0);
   r.dh("8", JointType::Revolute, "7", "8", 2.50, 0);
-  for (const char* j : {"6", "7", "8"}) r.builder.setDriven(j);
+  r.driven = {"6", "7", "8"};
   r.builder.setGravity(Vector3(0, 32.2, 0));
   return r;
 }
@@ -171,27 +205,15 @@ inline Robot thesisOpenChain()
 // The thesis's robot (Appendix B, reference/appendix_b/README.md): a five-bar whose "ground" is
 // link 1, driven by joints 2 and 11, carrying the open chain 6, 7, 8 at joint 6.
 
-/// Every link has mass 10 and centre of mass (-2, 0, 0); Izz 1 except link 8 (0), as the thesis's
-/// output implies for links 6, 7, 8 (the loop links' values are presumed, see the README).
+/// The mechanism of thesis_robot.hpp (inertial data as in data/kulkarni1985/config.json), with
+/// the specs of every joint recorded.
 inline Robot thesisRobot()
 {
   Robot r;
-  Inertia in = inertia(10, Vector3(-2, 0, 0), 0, 0, 1);
-  Inertia in8 = inertia(10, Vector3(-2, 0, 0), 0, 0, 0);
-  for (const char* n : {"1", "2", "3", "4", "10", "5", "6", "7"}) r.link(n, in);
-  r.link("8", in8);
-  r.dh("1", JointType::Revolute, "ground", "1", 3.0, 0);
-  r.dh("2", JointType::Revolute, "1", "2", 2.0, 0);
-  r.dh("3", JointType::Revolute, "2", "3", 4.0, 0);
-  r.dh("4", JointType::Revolute, "3", "4", 4.0, 0);
-  r.dh("10", JointType::Revolute, "4", "10", 4.0, 0);
-  r.dh("11", JointType::Revolute, "10", "1", 2.0, 0);  // the cut joint: A2 A3 A4 A10 A11 = I
-  r.dh("5", JointType::Fixed, "4", "5", 2.75, 0);
-  r.dh("6", JointType::Revolute, "5", "6", 3.45, 0);
-  r.dh("7", JointType::Revolute, "6", "7", 2.0, 0);
-  r.dh("8", JointType::Revolute, "7", "8", 2.5, 0);
-  for (const char* n : {"1", "2", "11", "6", "7", "8"}) r.builder.setDriven(n);
-  r.builder.setGravity(Vector3(0, 32.2, 0));
+  for (const auto& n : thesisLinkNames()) r.link(n, thesisInertia<double>(n));
+  for (const auto& j : thesisJointSpecs()) r.dh(j.name, j.type, j.parent, j.child, j.a, 0);
+  r.driven = thesisDrivenJoints();
+  r.builder.setGravity(thesisGravity());
   return r;
 }
 
@@ -271,11 +293,11 @@ inline Robot fourBarRobot(const FourBar& fb, bool cut_at_ground)
     r.originAxis("C", JointType::Revolute, "coupler", "rocker", Vector3::Zero(), Vector3::Zero(),
                  Vector3::UnitZ(), Vector3(fb.r3, 0, 0));
   }
-  r.builder.setDriven("A");
+  r.driven = {"A"};
   r.builder.setGravity(fb.gravity);
   const Vector3 lp = fb.load_point - Vector3(fb.r2, 0, 0);
-  r.builder.addLoad("coupler", lp, fb.load_force, Vector3(0, 0, fb.load_moment));
-  r.builder.addLoad("rocker", fb.rocker_load_point_lib, fb.rocker_load_force_lib,
+  r.load("coupler", lp, fb.load_force, Vector3(0, 0, fb.load_moment));
+  r.load("rocker", fb.rocker_load_point_lib, fb.rocker_load_force_lib,
                     Vector3(0, 0, fb.rocker_load_moment), true);
   return r;
 }
@@ -307,9 +329,9 @@ inline Robot sliderCrankRobot(const SliderCrank& sc)
   r.originAxis("P", JointType::Prismatic, "ground", "slider", Vector3(0, sc.e, 0), Vector3::Zero(),
                Vector3::UnitX());
   r.originAxis("C", JointType::Revolute, "rod", "slider", Vector3::Zero(), Vector3::Zero(), Vector3::UnitZ());
-  r.builder.setDriven("A");
+  r.driven = {"A"};
   r.builder.setGravity(sc.gravity);
-  r.builder.addLoad("slider", sc.load_point, sc.load_force, Vector3(0, 0, sc.load_moment));
+  r.load("slider", sc.load_point, sc.load_force, Vector3(0, 0, sc.load_moment));
   return r;
 }
 
@@ -390,10 +412,10 @@ inline Robot spatial7R()
   };
   for (const Pose& p : poses)
     r.originAxis(p.name, JointType::Revolute, p.parent, p.child, p.xyz, p.rpy, p.axis, p.xyz, p.rpy);
-  r.builder.setDriven("R1");
+  r.driven = {"R1"};
   r.builder.setGravity(Vector3(0.5, -9.81, 0.8));
-  r.builder.addLoad("L3", Vector3(0.7, 0.4, 0.1), Vector3(3.0, -2.0, 5.0), Vector3(0.4, 0.2, -0.3));
-  r.builder.addLoad("L5", Vector3(0.2, 0.1, -0.1), Vector3(-1.0, 4.0, 2.0), Vector3(-0.2, 0.5, 0.1), true);
+  r.load("L3", Vector3(0.7, 0.4, 0.1), Vector3(3.0, -2.0, 5.0), Vector3(0.4, 0.2, -0.3));
+  r.load("L5", Vector3(0.2, 0.1, -0.1), Vector3(-1.0, 4.0, 2.0), Vector3(-0.2, 0.5, 0.1), true);
   return r;
 }
 
@@ -423,9 +445,9 @@ inline Robot spatialRccc()
                Vector3(-0.3, 1.0, 0.5), Vector3(0.6, 0.7, 0.2), Vector3(0.1, -0.5, 0.3));
   r.originAxis("C4", JointType::Cylindrical, "L3", "ground", Vector3(0.1, 0.8, -0.3), Vector3(0.5, 0.3, -0.2),
                Vector3(0.4, -0.3, 1.0), Vector3(0.1, 0.8, -0.3), Vector3(0.5, 0.3, -0.2));
-  r.builder.setDriven("R1");
+  r.driven = {"R1"};
   r.builder.setGravity(Vector3(0.0, 0.0, -9.81));
-  r.builder.addLoad("L2", Vector3(0.3, 0.2, 0.1), Vector3(2.0, 1.0, -3.0), Vector3(0.1, -0.2, 0.3));
+  r.load("L2", Vector3(0.3, 0.2, 0.1), Vector3(2.0, 1.0, -3.0), Vector3(0.1, -0.2, 0.3));
   return r;
 }
 
@@ -443,7 +465,7 @@ inline bool runKinematics(const Robot& r, const Run& run, int step, Data& data, 
                           VectorX& qdd, const SolverSettings& settings = {})
 {
   setDrivenState(run.driven, step, q, qd, qdd);
-  const auto res = analyzeKinematics(r.model, data, q, qd, qdd, settings);
+  const auto res = analyzeKinematics(r.model, r.task, data, q, qd, qdd, settings);
   return static_cast<bool>(res);
 }
 

@@ -75,10 +75,10 @@ inline Vector6 loadAbout(const Load& load, const Data& data, const Vector3& p)
 }
 
 /// Power of the loads: f . v(point) + moment . w.
-inline double loadPower(const Model& model, const Data& data)
+inline double loadPower(const std::vector<Load>& loads, const Data& data)
 {
   double p = 0;
-  for (const auto& load : model.loads) {
+  for (const auto& load : loads) {
     const auto l = static_cast<std::size_t>(load.link);
     const Transform& T = data.oMi[l];
     const Vector3 x = T * load.point;
@@ -149,7 +149,7 @@ inline Vector6 linkResidual(const Robot& r, const Data& data, int link, double* 
     big = std::max(big, w.norm());
     sum += jt.child == link ? w : Vector6(-w);
   }
-  for (const auto& load : r.model.loads)
+  for (const auto& load : r.loads)
     if (load.link == link) {
       const Vector6 w = loadAbout(load, data, b.c);
       big = std::max(big, w.norm());
@@ -181,7 +181,7 @@ inline Vector6 outboardWrench(const Robot& r, const Data& data, int joint, const
   for (int l : subtree(r.model, child)) {
     const Body b = body(r, data, l);
     w += momentumRate(b, p) - weight(b, r.model.gravity, p);
-    for (const auto& load : r.model.loads)
+    for (const auto& load : r.loads)
       if (load.link == l) w -= loadAbout(load, data, p);
   }
   return w;

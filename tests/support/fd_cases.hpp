@@ -12,16 +12,16 @@
 namespace mixedloop {
 namespace test {
 
-inline FdCase planarCase(const std::string& name, Model m, const std::vector<VariableMap>& maps,
+inline FdCase planarCase(const std::string& name, Mechanism<double> m, const std::vector<VariableMap>& maps,
                          const std::vector<Motion1>& coords, double qd, double qdd)
 {
-  FdCase c{name, std::move(m), {}, {}, {}};
-  c.start = estimateFrom<double>(c.model, maps, coords, 0.05);
+  FdCase c{name, std::move(m.model), std::move(m.task), std::move(m.points), {}, {}, {}};
+  c.start = estimateFrom<double>(c.model, c.task, maps, coords, 0.05);
   c.qd0 = VectorX::Zero(c.model.nv());
   c.qdd0 = VectorX::Zero(c.model.nv());
-  REQUIRE(c.model.driven_variables.size() == 1);
-  c.qd0[c.model.driven_variables[0]] = qd;
-  c.qdd0[c.model.driven_variables[0]] = qdd;
+  REQUIRE(c.task.driven_variables.size() == 1);
+  c.qd0[c.task.driven_variables[0]] = qd;
+  c.qdd0[c.task.driven_variables[0]] = qdd;
   return c;
 }
 
@@ -58,9 +58,10 @@ inline std::vector<FdCase> fdCases()
   }
   {
     const SpatialLoop spec = rcccSpec();
-    FdCase c{"RCCC", spatialLoop<double>(spec), {}, {}, {}};
+    Mechanism<double> m = spatialLoop<double>(spec);
+    FdCase c{"RCCC", std::move(m.model), std::move(m.task), std::move(m.points), {}, {}, {}};
     c.start = spatialReference(c.model, spec);
-    for (int v : c.model.unknown_variables) c.start[v] += 0.02;
+    for (int v : c.task.unknown_variables) c.start[v] += 0.02;
     c.qd0 = VectorX::Zero(c.model.nv());
     c.qdd0 = VectorX::Zero(c.model.nv());
     c.qd0[var(c.model, "R1")] = 0.7;
@@ -71,11 +72,12 @@ inline std::vector<FdCase> fdCases()
     const WattSixBar w;
     std::vector<Motion1> ref;
     for (int k = 0; k < 5; ++k) ref.push_back({w.t_ref[k], 0, 0});
-    cases.push_back(planarCase("Watt II six-bar", w.model<double>(), w.variables(), ref, 1.0, 0.5));
+    cases.push_back(planarCase("Watt II six-bar", w.mechanism<double>(), w.variables(), ref, 1.0, 0.5));
   }
   {
     const ThesisRobot<double> r = thesisRobot<double>(true);
-    FdCase c{"thesis robot", r.model, r.q0, VectorX::Zero(r.model.nv()), VectorX::Zero(r.model.nv())};
+    FdCase c{"thesis robot", r.model, r.task, r.points, r.q0, VectorX::Zero(r.model.nv()),
+             VectorX::Zero(r.model.nv())};
     const double qd[] = {0.9, -0.7, 0.5, 0.8, -0.6, 0.9};
     const double qdd[] = {0.4, -0.5, 0.3, -0.2, 0.6, -0.3};
     for (std::size_t i = 0; i < r.motion.size(); ++i) {

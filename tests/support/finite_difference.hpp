@@ -42,29 +42,34 @@ template <typename S> struct Snapshot {
 /// unknowns (q_start's unknown entries).
 template <typename S> struct DrivenPath {
   const ModelTpl<S>* model = nullptr;
+  const ActuationTpl<S>* task = nullptr;
+  const std::vector<PointTpl<S>>* points = nullptr;
   VectorXTpl<S> q0, qd0, qdd0;
 
-  /// Runs analyzeKinematics at time t, starting the unknowns from `start`.
+  /// Runs analyzeKinematics at time t on a new Data, starting the unknowns from `start`.
   Snapshot<S> at(S t, const VectorXTpl<S>& start, const SolverSettingsTpl<S>& settings = {}) const
   {
     const ModelTpl<S>& m = *model;
-    DataTpl<S> data(m);
+    DataTpl<S> data(m, *task);
     Snapshot<S> s;
     s.q = start;
     s.qd = VectorXTpl<S>::Zero(m.nv());
     s.qdd = VectorXTpl<S>::Zero(m.nv());
-    for (int v : m.driven_variables) {
+    for (int v : task->driven_variables) {
       s.q[v] = q0[v] + qd0[v] * t + qdd0[v] * t * t / S(2);
       s.qd[v] = qd0[v] + qdd0[v] * t;
       s.qdd[v] = qdd0[v];
     }
-    s.result = analyzeKinematics(m, data, s.q, s.qd, s.qdd, settings);
+    s.result = analyzeKinematics(m, *task, data, s.q, s.qd, s.qdd, settings);
     s.oMi = data.oMi;
     s.v = data.v;
     s.a = data.a;
-    s.point_position = data.point_position;
-    s.point_velocity = data.point_velocity;
-    s.point_acceleration = data.point_acceleration;
+    for (const auto& p : *points) {
+      const PointStateTpl<S> ps = pointState(m, data, p);
+      s.point_position.push_back(ps.position);
+      s.point_velocity.push_back(ps.velocity);
+      s.point_acceleration.push_back(ps.acceleration);
+    }
     return s;
   }
 };
@@ -107,6 +112,8 @@ struct FdSample {
 struct FdCase {
   std::string name;
   Model model;
+  Actuation task;
+  std::vector<Point> points;
   VectorX start, qd0, qdd0;
 };
 
@@ -126,11 +133,11 @@ inline double maxAbs(const Eigen::Ref<const Eigen::VectorXd>& v) { return v.cwis
 inline std::vector<FdSample> loopDifferences(const FdCase& c, double h)
 {
   std::vector<FdSample> out;
-  DrivenPath<double> lin{&c.model, c.start, c.qd0, VectorX::Zero(c.model.nv())};
-  DrivenPath<double> quad{&c.model, c.start, c.qd0, c.qdd0};
+  DrivenPath<double> lin{&c.model, &c.task, &c.points, c.start, c.qd0, VectorX::Zero(c.model.nv())};
+  DrivenPath<double> quad{&c.model, &c.task, &c.points, c.start, c.qd0, c.qdd0};
   const Snapshot<double> s0 = quad.at(0, c.start, fdSettings());
   REQUIRE(s0.result.status == SolveStatus::Ok);
-  for (int v : c.model.unknown_variables) {
+  for (int v : c.task.unknown_variables) {
     const auto& var = c.model.variables[static_cast<std::size_t>(v)];
     const std::string name = c.name + ": joint " + c.model.joints[static_cast<std::size_t>(var.joint)].name +
                              " " + toString(var.kind);
@@ -146,7 +153,7 @@ inline std::vector<FdSample> loopDifferences(const FdCase& c, double h)
     REQUIRE(qp.result.status == SolveStatus::Ok);
     REQUIRE(qm.result.status == SolveStatus::Ok);
     std::size_t i = 0;
-    for (int v : c.model.unknown_variables) {
+    for (int v : c.task.unknown_variables) {
       const double ev = (lp.q[v] - lm.q[v]) / (2 * k) - s0.qd[v];
       const double ea = (qp.qd[v] - qm.qd[v]) / (2 * k) - s0.qdd[v];
       (pass == 0 ? out[i].at_h : out[i].at_half) = ev;
@@ -165,8 +172,8 @@ inline std::vector<FdSample> loopDifferences(const FdCase& c, double h)
 inline std::vector<FdSample> treeDifferences(const FdCase& c, double h, double h2)
 {
   const Model& m = c.model;
-  DrivenPath<double> lin{&m, c.start, c.qd0, VectorX::Zero(m.nv())};
-  DrivenPath<double> quad{&m, c.start, c.qd0, c.qdd0};
+  DrivenPath<double> lin{&m, &c.task, &c.points, c.start, c.qd0, VectorX::Zero(m.nv())};
+  DrivenPath<double> quad{&m, &c.task, &c.points, c.start, c.qd0, c.qdd0};
   const Snapshot<double> s0 = quad.at(0, c.start, fdSettings());
   REQUIRE(s0.result.status == SolveStatus::Ok);
   std::vector<FdSample> out;
@@ -179,7 +186,7 @@ inline std::vector<FdSample> treeDifferences(const FdCase& c, double h, double h
     out.push_back({n + " origin acceleration"});
     out.push_back({n + " angular acceleration (second difference)", 0, 0, true});
   }
-  for (const auto& p : m.points) {
+  for (const auto& p : c.points) {
     const std::string n = c.name + ": point " + p.name;
     out.push_back({n + " velocity"});
     out.push_back({n + " acceleration"});
@@ -212,7 +219,7 @@ inline std::vector<FdSample> treeDifferences(const FdCase& c, double h, double h
           sm.oMi[L].linear(), s0.oMi[L].linear(), sp.oMi[L].linear(), k2);
       set(i++, pass, maxAbs(al2 - s0.a[L].tail<3>()));
     }
-    for (std::size_t p = 0; p < m.points.size(); ++p) {
+    for (std::size_t p = 0; p < c.points.size(); ++p) {
       const Vector3 vd = (lp.point_position[p] - lm.point_position[p]) / (2 * k);
       set(i++, pass, maxAbs(vd - s0.point_velocity[p]));
       const Vector3 ad = (qp.point_velocity[p] - qm.point_velocity[p]) / (2 * k);

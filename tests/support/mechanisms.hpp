@@ -9,6 +9,7 @@
 
 #include "closed_forms.hpp"
 #include "common.hpp"
+#include "thesis_robot.hpp"
 
 #include <mixedloop/mixedloop.hpp>
 
@@ -23,6 +24,35 @@ namespace test {
 /// serial origin/axis tree whose cut joint runs from ground to the last link, so that every tree
 /// joint of the loop is on the child side (sign -1) and most have a moving parent.
 enum class Placement { Dh, OriginAxis, OriginAxisFromGround };
+
+/// A mechanism with the task the test analyses it in and its points of interest.
+template <typename S> struct Mechanism {
+  ModelTpl<S> model;
+  ActuationTpl<S> task;
+  std::vector<PointTpl<S>> points;
+};
+
+/// A point of interest on the named link.
+template <typename S>
+PointTpl<S> pointOn(const ModelTpl<S>& m, const std::string& name, const std::string& link,
+                    const Vector3Tpl<S>& position)
+{
+  const int l = m.findLink(link);
+  REQUIRE(l >= 0);
+  return PointTpl<S>{name, l, position};
+}
+
+/// The mechanism built by `b` with the points `points` (name, link, position) and `driven`.
+template <typename S>
+Mechanism<S> finish(const ModelBuilderTpl<S>& b, const std::vector<std::string>& driven,
+                    const std::vector<std::pair<std::string, std::pair<std::string, Vector3Tpl<S>>>>& points)
+{
+  Mechanism<S> m;
+  m.model = b.build();
+  m.task = makeActuation(m.model, driven);
+  for (const auto& p : points) m.points.push_back(pointOn(m.model, p.first, p.second.first, p.second.second));
+  return m;
+}
 
 inline const char* toString(Placement p)
 {
@@ -96,9 +126,10 @@ struct VariableMap {
 // Points: "P" on the coupler, off the line AB.
 
 template <typename S>
-ModelTpl<S> fourBar(const FourBarDims& m, Placement p, const std::vector<std::string>& driven = {"O2"})
+Mechanism<S> fourBar(const FourBarDims& m, Placement p, const std::vector<std::string>& driven = {"O2"})
 {
   ModelBuilderTpl<S> b;
+  Vector3Tpl<S> point;
   b.setName("four-bar");
   for (const char* l : {"crank", "coupler", "rocker"}) b.addLink(l);
   if (p == Placement::Dh) {
@@ -106,7 +137,7 @@ ModelTpl<S> fourBar(const FourBarDims& m, Placement p, const std::vector<std::st
     addDh(b, "A", JointType::Revolute, "crank", "coupler", m.b);
     addDh(b, "B", JointType::Revolute, "coupler", "rocker", m.c);
     addDh(b, "O4", JointType::Revolute, "rocker", "ground", -m.d);
-    b.addPoint("P", "coupler", Vector3Tpl<S>(S(-0.4 * m.b), S(0.7), S(0.2)));
+    point = Vector3Tpl<S>(S(-0.4 * m.b), S(0.7), S(0.2));
   } else if (p == Placement::OriginAxisFromGround) {
     const Vector3 z = Vector3::UnitZ();
     addOriginAxis(b, "O2", JointType::Revolute, "ground", "crank", Transform::Identity(), z);
@@ -114,7 +145,7 @@ ModelTpl<S> fourBar(const FourBarDims& m, Placement p, const std::vector<std::st
     addOriginAxis(b, "B", JointType::Revolute, "coupler", "rocker", translationXyz(m.b, 0, 0), z);
     addOriginAxis(b, "O4", JointType::Revolute, "ground", "rocker", translationXyz(m.d, 0, 0), z,
                   translationXyz(m.c, 0, 0));
-    b.addPoint("P", "coupler", Vector3Tpl<S>(S(0.6 * m.b), S(0.5), S(-0.3)));
+    point = Vector3Tpl<S>(S(0.6 * m.b), S(0.5), S(-0.3));
   } else {
     const Vector3 about(0, -1, 0);
     addOriginAxis(b, "O2", JointType::Revolute, "ground", "crank", Transform::Identity(), about);
@@ -122,10 +153,9 @@ ModelTpl<S> fourBar(const FourBarDims& m, Placement p, const std::vector<std::st
     addOriginAxis(b, "O4", JointType::Revolute, "ground", "rocker", translationXyz(m.d, 0, 0), -about);
     addOriginAxis(b, "B", JointType::Revolute, "coupler", "rocker", translationXyz(m.b, 0, 0), about,
                   translationXyz(m.c, 0, 0));
-    b.addPoint("P", "coupler", Vector3Tpl<S>(S(0.6 * m.b), S(0.2), S(0.7)));
+    point = Vector3Tpl<S>(S(0.6 * m.b), S(0.2), S(0.7));
   }
-  for (const auto& j : driven) b.setDriven(j);
-  return b.build();
+  return finish<S>(b, driven, {{"P", {"coupler", point}}});
 }
 
 /// Joint variables of the four-bar in terms of (t2, t3, t4).
@@ -162,9 +192,10 @@ inline std::vector<VariableMap> fourBarVariables(Placement p)
 // Points: "P" on the rod.
 
 template <typename S>
-ModelTpl<S> sliderCrank(const SliderCrankDims& m, Placement p, const std::string& driven = "O")
+Mechanism<S> sliderCrank(const SliderCrankDims& m, Placement p, const std::string& driven = "O")
 {
   ModelBuilderTpl<S> b;
+  Vector3Tpl<S> point;
   b.setName("slider-crank");
   if (p == Placement::Dh) {
     for (const char* l : {"crank", "rod", "guide", "slider"}) b.addLink(l);
@@ -173,7 +204,7 @@ ModelTpl<S> sliderCrank(const SliderCrankDims& m, Placement p, const std::string
     addDh(b, "guide", JointType::Fixed, "ground", "guide", m.e, kPi / 2, kPi / 2, 0);
     addDh(b, "slide", JointType::Prismatic, "guide", "slider", 0);
     addDh(b, "B", JointType::Revolute, "rod", "slider", 0, kPi / 2);
-    b.addPoint("P", "rod", Vector3Tpl<S>(S(-0.3 * m.l), S(0.25), S(0)));
+    point = Vector3Tpl<S>(S(-0.3 * m.l), S(0.25), S(0));
   } else {
     for (const char* l : {"crank", "rod", "slider"}) b.addLink(l);
     addOriginAxis(b, "O", JointType::Revolute, "ground", "crank", Transform::Identity(), Vector3::UnitZ());
@@ -181,10 +212,9 @@ ModelTpl<S> sliderCrank(const SliderCrankDims& m, Placement p, const std::string
     addOriginAxis(b, "B", JointType::Revolute, "rod", "slider", translationXyz(m.l, 0, 0), Vector3::UnitZ());
     addOriginAxis(b, "slide", JointType::Prismatic, "slider", "ground", Transform::Identity(),
                   -Vector3::UnitX(), translationXyz(0, m.e, 0));
-    b.addPoint("P", "rod", Vector3Tpl<S>(S(0.7 * m.l), S(-0.25), S(0)));
+    point = Vector3Tpl<S>(S(0.7 * m.l), S(-0.25), S(0));
   }
-  b.setDriven(driven);
-  return b.build();
+  return finish<S>(b, {driven}, {{"P", {"rod", point}}});
 }
 
 /// Joint variables of the slider-crank in terms of (th, ph, x).
@@ -264,17 +294,16 @@ inline SpatialLoop rcccSpec()
 }
 
 template <typename S>
-ModelTpl<S> spatialLoop(const SpatialLoop& spec, const std::vector<std::string>& driven = {"R1"})
+Mechanism<S> spatialLoop(const SpatialLoop& spec, const std::vector<std::string>& driven = {"R1"})
 {
   ModelBuilderTpl<S> b;
   b.setName("RCCC");
   for (const char* l : {"l1", "l2", "l3"}) b.addLink(l);
   for (const auto& j : spec.joints)
     addOriginAxis(b, j.name, j.type, j.parent, j.child, j.origin, j.axis, j.child_origin);
-  b.addPoint("P2", "l2", Vector3Tpl<S>(S(0.3), S(-0.4), S(0.5)));
-  b.addPoint("P3", "l3", Vector3Tpl<S>(S(-0.2), S(0.6), S(0.1)));
-  for (const auto& d : driven) b.setDriven(d);
-  return b.build();
+  return finish<S>(b, driven,
+                   {{"P2", {"l2", Vector3Tpl<S>(S(0.3), S(-0.4), S(0.5))}},
+                    {"P3", {"l3", Vector3Tpl<S>(S(-0.2), S(0.6), S(0.1))}}});
 }
 
 /// q at the reference configuration of the spatial loop.
@@ -344,7 +373,7 @@ struct WattSixBar {
             {"O6", false, {0, 0, 0, 0, -1}, -kPi}};
   }
 
-  template <typename S> ModelTpl<S> model() const
+  template <typename S> Mechanism<S> mechanism(const std::vector<std::string>& driven = {"O2"}) const
   {
     ModelBuilderTpl<S> bld;
     bld.setName("Watt II six-bar");
@@ -360,53 +389,41 @@ struct WattSixBar {
     addOriginAxis(bld, "D", JointType::Revolute, "coupler2", "rocker2", translationXyz(f, 0, 0), z);
     addOriginAxis(bld, "O6", JointType::Revolute, "rocker2", "ground", translationXyz(g, 0, 0), z,
                   translationXyz(O6.x(), O6.y(), 0));
-    bld.addPoint("P1", "coupler1", Vector3Tpl<S>(S(0.5 * b), S(0.3), S(0)));
-    bld.addPoint("P2", "coupler2", Vector3Tpl<S>(S(0.5 * f), S(-0.4), S(0)));
-    bld.addPoint("P3", "ternary", Vector3Tpl<S>(S(0.5), S(0.5), S(0)));
-    bld.setDriven("O2");
-    return bld.build();
+    return finish<S>(bld, driven,
+                     {{"P1", {"coupler1", Vector3Tpl<S>(S(0.5 * b), S(0.3), S(0))}},
+                      {"P2", {"coupler2", Vector3Tpl<S>(S(0.5 * f), S(-0.4), S(0))}},
+                      {"P3", {"ternary", Vector3Tpl<S>(S(0.5), S(0.5), S(0))}}});
   }
 };
 
 // ---------------------------------------------------------------------------------------------
-// The thesis's Appendix B robot (reference/appendix_b/README.md): planar DH chain, a five-bar
-// loop A2 A3 A4 A10 A11 = I closing into the moving link 1, driven joints 1, 2, 11 (the cut
-// joint), 6, 7, 8; unknowns 3, 4, 10; joint 5 fixed. Angles in radians here.
+// The thesis's Appendix B robot (thesis_robot.hpp): driven joints 1, 2, 11 (the cut joint), 6, 7,
+// 8; unknowns 3, 4, 10; joint 5 fixed. Angles in radians here.
 
 template <typename S> struct ThesisRobot {
   ModelTpl<S> model;
+  ActuationTpl<S> task;
+  std::vector<PointTpl<S>> points;
   std::vector<DrivenMotionTpl<S>> motion;
   VectorXTpl<S> q0;  ///< zero, with the step-1 estimates of the unknowns
 };
 
 template <typename S> ThesisRobot<S> thesisRobot(bool points_on_every_link = false)
 {
-  ModelBuilderTpl<S> b;
-  b.setName("thesis appendix B");
-  for (const char* n : {"1", "2", "3", "4", "10", "5", "6", "7", "8"}) b.addLink(n);
-  const auto dh = [&](const char* name, const char* p, const char* c, double a,
-                      JointType t = JointType::Revolute) { addDh(b, name, t, p, c, a); };
-  dh("1", "ground", "1", 3);
-  dh("2", "1", "2", 2);
-  dh("3", "2", "3", 4);
-  dh("4", "3", "4", 4);
-  dh("10", "4", "10", 4);
-  dh("11", "10", "1", 2);
-  dh("5", "4", "5", 2.75, JointType::Fixed);
-  dh("6", "5", "6", 3.45);
-  dh("7", "6", "7", 2);
-  dh("8", "7", "8", 2.5);
-  for (const char* n : {"1", "2", "11", "6", "7", "8"}) b.setDriven(n);
-  b.addPoint("1", "8", Vector3Tpl<S>(S(0), S(0), S(0)));
-  b.addPoint("2", "7", Vector3Tpl<S>(S(-1), S(0), S(0)));
-  b.addPoint("3", "6", Vector3Tpl<S>(S(-1.5), S(0), S(0)));
-  b.addPoint("4", "5", Vector3Tpl<S>(S(-1), S(0), S(0)));
-  b.addPoint("5", "2", Vector3Tpl<S>(S(-1.5), S(0), S(0)));
+  ThesisRobot<S> r;
+  r.model = thesisMechanism<S>();
+  r.task = makeActuation(r.model, thesisDrivenJoints());
+  const auto point = [&](const std::string& name, const char* link, double x) {
+    r.points.push_back(pointOn(r.model, name, link, Vector3Tpl<S>(S(x), S(0), S(0))));
+  };
+  point("1", "8", 0);
+  point("2", "7", -1);
+  point("3", "6", -1.5);
+  point("4", "5", -1);
+  point("5", "2", -1.5);
   if (points_on_every_link)
     for (const char* n : {"1", "2", "3", "4", "10", "5", "6", "7", "8"})
-      b.addPoint(std::string("on ") + n, n, Vector3Tpl<S>(S(-0.7), S(0.4), S(0.3)));
-  ThesisRobot<S> r;
-  r.model = b.build();
+      r.points.push_back(pointOn(r.model, std::string("on ") + n, n, Vector3Tpl<S>(S(-0.7), S(0.4), S(0.3))));
   const double deg = kPi / 180;
   const auto add = [&](const char* j, double p, double inc, double v) {
     r.motion.push_back({var(r.model, j), S(p * deg), S(inc * deg), S(v), S(0)});

@@ -5,6 +5,7 @@
 //   nothing of urdfdom's own console output on the terminal;
 // - the URDF configurations of data/urdf/ run and check successfully, as the README shows.
 
+#include "test_paths.hpp"
 #include "catch.hpp"
 #include "cli/run_command.hpp"
 

@@ -8,6 +8,7 @@
 // - every defect of the issue gets an InputError naming the file and the element, urdfdom's own
 //   complaints included, and nothing reaches the terminal through console_bridge.
 
+#include "test_paths.hpp"
 #include "catch.hpp"
 
 #include <mixedloop/io.hpp>
@@ -73,16 +74,29 @@ struct StepState {
   int iterations = 0;
 };
 
-std::vector<StepState> runSteps(const Model& m, const std::vector<Drive>& drives,
+/// A point of interest on the named link.
+Point pointOn(const Model& m, const std::string& name, const std::string& link, const Vector3& position)
+{
+  const int l = m.findLink(link);
+  REQUIRE(l >= 0);
+  return Point{name, l, position};
+}
+
+/// Runs `steps` steps of the task that drives the joints of `drives`.
+std::vector<StepState> runSteps(const Model& m, const std::vector<Point>& points,
+                                const std::vector<Drive>& drives,
                                 const std::map<std::string, double>& estimates, int steps)
 {
+  std::vector<std::string> driven;
+  for (const auto& d : drives) driven.push_back(d.joint);
+  const Actuation task = makeActuation(m, driven);
   std::vector<DrivenMotion> motion;
   for (const auto& d : drives) {
     const int v = m.joints[static_cast<std::size_t>(m.findJoint(d.joint))].var_theta;
     REQUIRE(v >= 0);
     motion.push_back({v, d.position, d.increment, d.velocity, d.acceleration});
   }
-  Data data(m);
+  Data data(m, task);
   VectorX q = VectorX::Zero(m.nv()), qd = q, qdd = q;
   for (const auto& [name, value] : estimates) {
     const int j = m.findJoint(name);
@@ -93,7 +107,7 @@ std::vector<StepState> runSteps(const Model& m, const std::vector<Drive>& drives
   std::vector<StepState> out;
   for (int k = 1; k <= steps; ++k) {
     setDrivenState(motion, k, q, qd, qdd);
-    const LoopClosureResult res = analyzeKinematics(m, data, q, qd, qdd);
+    const LoopClosureResult res = analyzeKinematics(m, task, data, q, qd, qdd);
     INFO("step " << k << ": " << toString(res.status));
     REQUIRE(res.status == SolveStatus::Ok);
     StepState s;
@@ -107,9 +121,10 @@ std::vector<StepState> runSteps(const Model& m, const std::vector<Drive>& drives
       x << angularVelocity(data, l), angularAcceleration(data, l);
       s.links[m.links[static_cast<std::size_t>(l)].name] = x;
     }
-    for (std::size_t p = 0; p < m.points.size(); ++p)
-      s.points[m.points[p].name] = {data.point_position[p], data.point_velocity[p],
-                                    data.point_acceleration[p]};
+    for (const auto& p : points) {
+      const PointState ps = pointState(m, data, p);
+      s.points[p.name] = {ps.position, ps.velocity, ps.acceleration};
+    }
     for (const auto& lr : data.loops) s.iterations += lr.iterations;
     out.push_back(s);
   }
@@ -192,11 +207,9 @@ TEST_CASE("four-bar URDF: same kinematics as the four-bar built by hand in DH fo
   ModelBuilder u = loadUrdfBuilder(kData + "/fourbar.urdf");
   CHECK(u.current().links.front().name == "base");
   CHECK(u.current().name == "fourbar");
-  u.setDriven("j1");
-  // URDF link frames at the joint: DH point x = p is at URDF x = p + a.
-  u.addPoint("P", "coupler", {1.5, 0.8, 0});
-  u.addPoint("R", "rocker", {1.25, 0, 0});
   const Model mu = u.build();
+  // URDF link frames at the joint: DH point x = p is at URDF x = p + a.
+  const std::vector<Point> pu{pointOn(mu, "P", "coupler", {1.5, 0.8, 0}), pointOn(mu, "R", "rocker", {1.25, 0, 0})};
   REQUIRE(mu.loops.size() == 1);
   CHECK(mu.loops[0].name == "j4");
   CHECK(mu.joints[static_cast<std::size_t>(mu.findJoint("j4"))].cut);
@@ -210,15 +223,13 @@ TEST_CASE("four-bar URDF: same kinematics as the four-bar built by hand in DH fo
   addDh(d, "j2", "crank", "coupler", 3);
   addDh(d, "j3", "coupler", "rocker", 2.5);
   addDh(d, "j4", "rocker", "ground", 2);
-  d.setDriven("j1");
-  d.addPoint("P", "coupler", {-1.5, 0.8, 0});
-  d.addPoint("R", "rocker", {-1.25, 0, 0});
   const Model md = d.build();
+  const std::vector<Point> pd{pointOn(md, "P", "coupler", {-1.5, 0.8, 0}), pointOn(md, "R", "rocker", {-1.25, 0, 0})};
 
   const std::vector<Drive> drive{{"j1", 60 * kDeg, 5 * kDeg, 2, 0.5}};
   const std::map<std::string, double> est{{"j2", 85 * kDeg}, {"j3", 125 * kDeg}, {"j4", 90 * kDeg}};
-  const auto ru = runSteps(mu, drive, est, 12);
-  const auto rd = runSteps(md, drive, est, 12);
+  const auto ru = runSteps(mu, pu, drive, est, 12);
+  const auto rd = runSteps(md, pd, drive, est, 12);
   compareRuns(ru, rd);
   // Not vacuous: the loop moves, and the coupler point travels.
   CHECK(std::abs(ru.back().joints.at("j2.theta")[0] - ru.front().joints.at("j2.theta")[0]) > 0.1);
@@ -227,14 +238,11 @@ TEST_CASE("four-bar URDF: same kinematics as the four-bar built by hand in DH fo
 
 TEST_CASE("thesis robot URDF: same kinematics as the thesis's DH model built by hand")
 {
-  ModelBuilder u = loadUrdfBuilder(kData + "/kulkarni1985.urdf");
-  for (const char* j : {"1", "2", "11", "6", "7", "8"}) u.setDriven(j);
-  u.addPoint("1", "8", {2.5, 0, 0});
-  u.addPoint("2", "7", {1, 0, 0});
-  u.addPoint("3", "6", {1.95, 0, 0});
-  u.addPoint("4", "5", {1.75, 0, 0});
-  u.addPoint("5", "2", {0.5, 0, 0});
+  const ModelBuilder u = loadUrdfBuilder(kData + "/kulkarni1985.urdf");
   const Model mu = u.build();
+  const std::vector<Point> pu{pointOn(mu, "1", "8", {2.5, 0, 0}), pointOn(mu, "2", "7", {1, 0, 0}),
+                              pointOn(mu, "3", "6", {1.95, 0, 0}), pointOn(mu, "4", "5", {1.75, 0, 0}),
+                              pointOn(mu, "5", "2", {0.5, 0, 0})};
   REQUIRE(mu.loops.size() == 1);
   CHECK(mu.loops[0].name == "11");
   CHECK(mu.links[static_cast<std::size_t>(mu.loops[0].child_link)].name == "1");
@@ -256,20 +264,17 @@ TEST_CASE("thesis robot URDF: same kinematics as the thesis's DH model built by 
   addDh(d, "6", "5", "6", 3.45);
   addDh(d, "7", "6", "7", 2);
   addDh(d, "8", "7", "8", 2.5);
-  for (const char* j : {"1", "2", "11", "6", "7", "8"}) d.setDriven(j);
-  d.addPoint("1", "8", {0, 0, 0});
-  d.addPoint("2", "7", {-1, 0, 0});
-  d.addPoint("3", "6", {-1.5, 0, 0});
-  d.addPoint("4", "5", {-1, 0, 0});
-  d.addPoint("5", "2", {-1.5, 0, 0});
   const Model md = d.build();
+  const std::vector<Point> pd{pointOn(md, "1", "8", {0, 0, 0}), pointOn(md, "2", "7", {-1, 0, 0}),
+                              pointOn(md, "3", "6", {-1.5, 0, 0}), pointOn(md, "4", "5", {-1, 0, 0}),
+                              pointOn(md, "5", "2", {-1.5, 0, 0})};
 
   const std::vector<Drive> drive{{"1", 160 * kDeg, 2 * kDeg, 10, 0},  {"2", 80 * kDeg, 1 * kDeg, 5, 0},
                                  {"11", 88 * kDeg, 1.1 * kDeg, 1, 0}, {"6", 40 * kDeg, 0.5 * kDeg, 6, 0},
                                  {"7", 64 * kDeg, 0.8 * kDeg, -4.5, 0}, {"8", 72 * kDeg, 0.9 * kDeg, 5, 0}};
   const std::map<std::string, double> est{{"3", 5 * kDeg}, {"4", 120 * kDeg}, {"10", 80 * kDeg}};
-  const auto ru = runSteps(mu, drive, est, 5);
-  const auto rd = runSteps(md, drive, est, 5);
+  const auto ru = runSteps(mu, pu, drive, est, 5);
+  const auto rd = runSteps(md, pd, drive, est, 5);
   compareRuns(ru, rd);
   for (std::size_t k = 0; k < ru.size(); ++k) CHECK(ru[k].iterations == rd[k].iterations);
 }
@@ -317,9 +322,7 @@ TEST_CASE("URDF joints: types, origin and axis placements, default and normalize
     <origin xyz="0 0 2" rpy="0.1 0 0"/></joint>
 </robot>)";
   const ModelBuilder b = loadUrdfBuilder(writeUrdf("joint_types", text));
-  ModelBuilder bb = b;
-  for (const char* j : {"cont", "rev", "pri"}) bb.setDriven(j);
-  const Model m = bb.build();
+  const Model m = b.build();
   REQUIRE(m.njoints() == 4);
   CHECK(m.joints[0].type == JointType::Revolute);
   CHECK(m.joints[1].type == JointType::Revolute);
@@ -382,9 +385,7 @@ TEST_CASE("URDF+ loops: <loop> and <loop_joint> give the same cut joint, after t
     CHECK(m.joints[3].name == "j4");
     CHECK(m.links[static_cast<std::size_t>(m.joints[3].parent)].name == "rocker");
     CHECK(m.joints[3].child == 0);
-    ModelBuilder bb = *x;
-    bb.setDriven("j1");
-    const Model built = bb.build();
+    const Model built = x->build();
     REQUIRE(built.loops.size() == 1);
     CHECK(built.joints[3].cut);
     // parent_T_child = origin * Motion(q) * child_origin^-1
@@ -400,8 +401,7 @@ TEST_CASE("URDF+ loops: <loop> and <loop_joint> give the same cut joint, after t
   <loop name="j4" type="continuous"><predecessor link="rocker"/><successor link="ground"/></loop>
   <loop_joint name="j5" type="fixed"><link1 link="coupler" xyz="0 1 0"/><link2 link="crank" rpy="0 0 1"/></loop_joint>
   </robot>)";
-  ModelBuilder db = loadUrdfBuilder(writeUrdf("loop_defaults", defaults));
-  db.setDriven("j1");
+  const ModelBuilder db = loadUrdfBuilder(writeUrdf("loop_defaults", defaults));
   const Model m = db.build();
   REQUIRE(m.njoints() == 5);
   CHECK(m.loops.size() == 2);

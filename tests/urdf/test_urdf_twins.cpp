@@ -15,6 +15,7 @@
 // link frames sit: sigma_min is compared only where the two models have the same length scale
 // (the four-bar and the spatial loop; not the thesis robot, whose loop closes on a moving link).
 
+#include "test_paths.hpp"
 #include "catch.hpp"
 #include "io/csv_reader.hpp"
 
@@ -187,7 +188,7 @@ void checkTwins(const std::string& name, bool expect_same_scales, bool same_loop
   // Every step holds every variable, point and moving link.
   const Model& m = u.config.model;
   CHECK(readCsv(u.dir + "/joints.csv").rows.size() == static_cast<std::size_t>(u.config.steps * m.nv()));
-  CHECK(readCsv(u.dir + "/points.csv").rows.size() == u.config.steps * m.points.size());
+  CHECK(readCsv(u.dir + "/points.csv").rows.size() == u.config.steps * u.config.points.size());
   CHECK(readCsv(u.dir + "/links.csv").rows.size() ==
         static_cast<std::size_t>(u.config.steps * (m.nlinks() - 1)));
   compareRuns(u, j, files, same_loop_frames && sameLengthScales(u.config.model, j.config.model));
@@ -228,7 +229,7 @@ void checkTwinDynamics(const std::string& name)
   const Model& mb = b.model;
   REQUIRE(ma.njoints() == mb.njoints());
   REQUIRE(ma.nv() == mb.nv());
-  Data da(ma), db(mb);
+  Data da(ma, a.actuation), db(mb, b.actuation);
   VectorX qa = a.q_start, qda = VectorX::Zero(ma.nv()), qdda = qda;
   VectorX qb = b.q_start, qdb = VectorX::Zero(mb.nv()), qddb = qdb;
   struct Sample {
@@ -241,10 +242,12 @@ void checkTwinDynamics(const std::string& name)
     INFO("step " << step);
     setDrivenState(a.motion, step, qa, qda, qdda);
     setDrivenState(b.motion, step, qb, qdb, qddb);
-    REQUIRE(analyzeKinematics(ma, da, qa, qda, qdda, a.solver));
-    REQUIRE(analyzeKinematics(mb, db, qb, qdb, qddb, b.solver));
-    const DynamicsReport repa = computeDynamics(ma, da, qda);
-    const DynamicsReport repb = computeDynamics(mb, db, qdb);
+    REQUIRE(analyzeKinematics(ma, a.actuation, da, qa, qda, qdda, a.solver));
+    REQUIRE(analyzeKinematics(mb, b.actuation, db, qb, qdb, qddb, b.solver));
+    computeDynamics(ma, a.actuation, da, a.loads);
+    computeDynamics(mb, b.actuation, db, b.loads);
+    const DynamicsReport repa = checkDynamics(ma, a.actuation, da, qda, a.loads);
+    const DynamicsReport repb = checkDynamics(mb, b.actuation, db, qdb, b.loads);
     // The library's own balance checks hold for both descriptions.
     CHECK(repa.wrench_imbalance < 1e-9);
     CHECK(repb.wrench_imbalance < 1e-9);

@@ -1,0 +1,263 @@
+#pragma once
+// The analysis task over a Model: which joint variables are driven (prescribed motion, the
+// thesis's "inputs"), and what follows from that choice: the unknown variables (the passive
+// joints of the loops), the groups of loops solved together (loops that share an unknown), their
+// column maps, length scales, the placements each group re-places while it closes, and the sign
+// tables of the loops' statics. Validated when made; one Model may serve any number of tasks
+// (the same four-bar driven from its crank, then from its rocker), and a Data is made for one
+// (Model, task) pair.
+
+#include <mixedloop/errors.hpp>
+#include <mixedloop/model.hpp>
+
+#include <algorithm>
+#include <cstdint>
+#include <map>
+#include <numeric>
+#include <string>
+#include <vector>
+
+namespace mixedloop {
+
+/// Loops that share unknowns are solved together.
+template <typename S> struct LoopGroupTpl {
+  std::vector<int> loops;
+  std::vector<int> unknowns;  ///< variable indices, columns of the group's J_u
+  std::vector<int> driven;    ///< variable indices, columns of the group's J_d
+  /// The group's length scale L (the largest of its loops'): rows are (translation / L, rotation)
+  /// and prismatic columns are multiplied by L.
+  S scale = S(1);
+  /// The joints whose placements the group's loop equations read (tree joints from ground to both
+  /// ends of each loop, in tree order, then the cut joints): all that a Newton iteration re-places.
+  std::vector<int> place_tree;
+  std::vector<int> place_cut;
+  /// unknowns x loops, row-major: the sign of the unknown's joint in each loop (0: not in it).
+  std::vector<int> statics_sign;
+
+  int rows() const { return 6 * static_cast<int>(loops.size()); }
+  int nu() const { return static_cast<int>(unknowns.size()); }
+  int nd() const { return static_cast<int>(driven.size()); }
+
+  template <typename T> LoopGroupTpl<T> cast() const
+  {
+    return {loops, unknowns, driven, T(scale), place_tree, place_cut, statics_sign};
+  }
+};
+
+template <typename S> struct ActuationTpl {
+  using Scalar = S;
+
+  std::vector<int> driven_variables;   ///< in variable order
+  std::vector<int> unknown_variables;  ///< in variable order
+  std::vector<int> driven_index;       ///< per variable: position in driven_variables, or -1
+  std::vector<int> unknown_index;      ///< per variable: position in unknown_variables, or -1
+  std::vector<LoopGroupTpl<S>> groups;
+  std::vector<int> loop_group;  ///< per loop: its group
+  /// Tree joints that no group re-places while closing its loops (placed once the loops are
+  /// closed), in tree order; `place_all_after_closure` when a group's placements read another
+  /// group's unknowns, so that everything is placed again once all groups are closed.
+  std::vector<int> place_rest;
+  bool place_all_after_closure = false;
+  std::uint64_t id = 0;        ///< a new one per makeActuation (kept by copies and cast)
+  std::uint64_t model_id = 0;  ///< the Model it was made for
+
+  int nd() const { return static_cast<int>(driven_variables.size()); }
+  int nu() const { return static_cast<int>(unknown_variables.size()); }
+  bool isDriven(int variable) const { return driven_index[static_cast<std::size_t>(variable)] >= 0; }
+
+  template <typename T> ActuationTpl<T> cast() const
+  {
+    ActuationTpl<T> a;
+    a.driven_variables = driven_variables;
+    a.unknown_variables = unknown_variables;
+    a.driven_index = driven_index;
+    a.unknown_index = unknown_index;
+    for (const auto& g : groups) a.groups.push_back(g.template cast<T>());
+    a.loop_group = loop_group;
+    a.place_rest = place_rest;
+    a.place_all_after_closure = place_all_after_closure;
+    a.id = id;
+    a.model_id = model_id;
+    return a;
+  }
+};
+
+using Actuation = ActuationTpl<double>;
+using LoopGroup = LoopGroupTpl<double>;
+
+namespace detail {
+
+/// Driven variables from joint names; throws ModelError(Entity::Driven, i) for entry i.
+template <typename S>
+std::vector<char> drivenVariables(const ModelTpl<S>& model, const std::vector<std::string>& joints)
+{
+  std::vector<char> driven(model.variables.size(), 0);
+  std::vector<char> joint_driven(model.joints.size(), 0);
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    const int index = static_cast<int>(i);
+    const int j = model.findJoint(joints[i]);
+    if (j < 0) throwModelError(Entity::Driven, index, "unknown joint '" + joints[i] + "'");
+    const auto& jt = model.joints[static_cast<std::size_t>(j)];
+    if (jt.type == JointType::Fixed)
+      throwModelError(Entity::Driven, index, "joint '" + jt.name + "' is fixed and cannot be driven");
+    if (joint_driven[static_cast<std::size_t>(j)])
+      throwModelError(Entity::Driven, index, "joint '" + jt.name + "' is driven twice");
+    joint_driven[static_cast<std::size_t>(j)] = 1;
+    for (int v : {jt.var_theta, jt.var_s})
+      if (v >= 0) driven[static_cast<std::size_t>(v)] = 1;
+  }
+  return driven;
+}
+
+/// Driven and unknown variables; the variables that are neither (not driven and in no loop) are
+/// an error naming their joints.
+template <typename S>
+void classifyVariables(const ModelTpl<S>& model, const std::vector<char>& driven, ActuationTpl<S>& a)
+{
+  std::vector<char> in_loop(model.variables.size(), 0);
+  for (const auto& l : model.loops)
+    for (int v : l.variables) in_loop[static_cast<std::size_t>(v)] = 1;
+  a.driven_index.assign(model.variables.size(), -1);
+  a.unknown_index.assign(model.variables.size(), -1);
+  std::vector<int> free_joints;
+  for (int v = 0; v < model.nv(); ++v) {
+    if (driven[static_cast<std::size_t>(v)]) {
+      a.driven_index[static_cast<std::size_t>(v)] = a.nd();
+      a.driven_variables.push_back(v);
+    } else if (in_loop[static_cast<std::size_t>(v)]) {
+      a.unknown_index[static_cast<std::size_t>(v)] = a.nu();
+      a.unknown_variables.push_back(v);
+    } else {
+      const int j = model.variables[static_cast<std::size_t>(v)].joint;
+      if (free_joints.empty() || free_joints.back() != j) free_joints.push_back(j);
+    }
+  }
+  if (free_joints.empty()) return;
+  std::string names;
+  for (int j : free_joints)
+    names += (names.empty() ? "'" : ", '") + model.joints[static_cast<std::size_t>(j)].name + "'";
+  const bool one = free_joints.size() == 1;
+  throwModelError(Entity::Joint, free_joints.front(),
+                  (one ? "joint " : "joints ") + names +
+                      (one ? " is" : " are") +
+                      " neither driven, fixed, nor in a loop, so nothing determines " +
+                      (one ? "it" : "them") + ": list " + (one ? "it" : "them") +
+                      " in motion.driven or make " + (one ? "it" : "them") + " fixed");
+}
+
+/// Groups of loops that share an unknown (union-find), with their columns and scales.
+template <typename S> void buildGroups(const ModelTpl<S>& model, ActuationTpl<S>& a)
+{
+  std::vector<int> parent(model.loops.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[static_cast<std::size_t>(x)] != x)
+      x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+    return x;
+  };
+  std::map<int, int> owner;  // unknown variable -> first loop using it
+  for (int l = 0; l < model.nloops(); ++l)
+    for (int v : model.loops[static_cast<std::size_t>(l)].variables) {
+      if (a.isDriven(v)) continue;
+      auto it = owner.find(v);
+      if (it == owner.end())
+        owner[v] = l;
+      else
+        parent[static_cast<std::size_t>(find(l))] = find(it->second);
+    }
+  a.groups.clear();
+  a.loop_group.assign(model.loops.size(), -1);
+  std::map<int, int> group_of_root;
+  for (int l = 0; l < model.nloops(); ++l) {
+    const int r = find(l);
+    auto it = group_of_root.find(r);
+    if (it == group_of_root.end()) {
+      it = group_of_root.emplace(r, static_cast<int>(a.groups.size())).first;
+      a.groups.emplace_back();
+      a.groups.back().scale = S(0);
+    }
+    auto& g = a.groups[static_cast<std::size_t>(it->second)];
+    const auto& loop = model.loops[static_cast<std::size_t>(l)];
+    g.loops.push_back(l);
+    g.scale = std::max(g.scale, loop.length_scale);
+    a.loop_group[static_cast<std::size_t>(l)] = it->second;
+    for (int v : loop.variables) {
+      auto& list = a.isDriven(v) ? g.driven : g.unknowns;
+      if (std::find(list.begin(), list.end(), v) == list.end()) list.push_back(v);
+    }
+  }
+  for (auto& g : a.groups) {
+    std::sort(g.unknowns.begin(), g.unknowns.end());
+    std::sort(g.driven.begin(), g.driven.end());
+    if (!(g.scale > S(0))) g.scale = S(1);
+  }
+}
+
+/// What each group re-places while it closes, and what is placed after all are closed.
+template <typename S> void buildPlacementLists(const ModelTpl<S>& model, ActuationTpl<S>& a)
+{
+  std::vector<char> covered(model.joints.size(), 0);
+  std::vector<int> group_of_unknown(model.variables.size(), -1);
+  for (std::size_t gi = 0; gi < a.groups.size(); ++gi)
+    for (int var : a.groups[gi].unknowns) group_of_unknown[static_cast<std::size_t>(var)] = static_cast<int>(gi);
+  for (std::size_t gi = 0; gi < a.groups.size(); ++gi) {
+    auto& g = a.groups[gi];
+    std::vector<char> need(model.joints.size(), 0);
+    for (int l : g.loops) {
+      const auto& loop = model.loops[static_cast<std::size_t>(l)];
+      for (int tj : loop.placed_tree_joints) need[static_cast<std::size_t>(tj)] = 1;
+      g.place_cut.push_back(loop.cut_joint);
+    }
+    for (int tj : model.tree_order)
+      if (need[static_cast<std::size_t>(tj)]) {
+        g.place_tree.push_back(tj);
+        covered[static_cast<std::size_t>(tj)] = 1;
+        // A later group's unknown moves this group's loops after they were closed.
+        const auto& jt = model.joints[static_cast<std::size_t>(tj)];
+        for (int var : {jt.var_theta, jt.var_s})
+          if (var >= 0 && group_of_unknown[static_cast<std::size_t>(var)] > static_cast<int>(gi))
+            a.place_all_after_closure = true;
+      }
+  }
+  for (int tj : model.tree_order)
+    if (!covered[static_cast<std::size_t>(tj)]) a.place_rest.push_back(tj);
+}
+
+/// Per group: the sign of every unknown's joint in every loop of the group.
+template <typename S> void buildStaticsSigns(const ModelTpl<S>& model, ActuationTpl<S>& a)
+{
+  for (auto& g : a.groups) {
+    const int nu = g.nu();
+    const int nl = static_cast<int>(g.loops.size());
+    g.statics_sign.assign(static_cast<std::size_t>(nu * nl), 0);
+    for (int u = 0; u < nu; ++u) {
+      const int joint = model.variables[static_cast<std::size_t>(g.unknowns[static_cast<std::size_t>(u)])].joint;
+      for (const auto& [loop, sign] : model.joints[static_cast<std::size_t>(joint)].loops)
+        for (int li = 0; li < nl; ++li)
+          if (g.loops[static_cast<std::size_t>(li)] == loop) g.statics_sign[static_cast<std::size_t>(u * nl + li)] = sign;
+    }
+  }
+}
+
+}  // namespace detail
+
+/// The task in which the variables of `driven_joints` (every variable of each: both of a
+/// cylindrical joint) are driven and the passive variables of the loops are the unknowns.
+/// Throws ModelError: Entity::Driven with the entry's index for an unknown, fixed or twice-listed
+/// joint; Entity::Joint with the joint's index when joints are neither driven, fixed, nor in a
+/// loop (the message names them all). Whether the loops then determine the unknowns is the
+/// mobility check (mobility.hpp), which needs a configuration.
+template <typename S>
+ActuationTpl<S> makeActuation(const ModelTpl<S>& model, const std::vector<std::string>& driven_joints)
+{
+  ActuationTpl<S> a;
+  detail::classifyVariables(model, detail::drivenVariables(model, driven_joints), a);
+  detail::buildGroups(model, a);
+  detail::buildPlacementLists(model, a);
+  detail::buildStaticsSigns(model, a);
+  a.id = detail::newObjectId();
+  a.model_id = model.id;
+  return a;
+}
+
+}  // namespace mixedloop
