@@ -23,23 +23,43 @@ endif()
 
 include(GNUInstallDirs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(nlohmann_json 3 REQUIRED)
-find_package(urdfdom REQUIRED)
-find_package(tinyxml2 REQUIRED)
 
-file(GLOB MIXEDLOOP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(mixedloop STATIC ${MIXEDLOOP_SOURCES})
-add_library(mixedloop::mixedloop ALIAS mixedloop)
-set_target_properties(mixedloop PROPERTIES EXPORT_NAME mixedloop POSITION_INDEPENDENT_CODE ON)
-target_compile_features(mixedloop PUBLIC cxx_std_17)
-target_include_directories(mixedloop PUBLIC
+# mixedloop::core: the header-only core, the whole per-step path; Eigen is its only dependency.
+add_library(mixedloop_core INTERFACE)
+add_library(mixedloop::core ALIAS mixedloop_core)
+set_target_properties(mixedloop_core PROPERTIES EXPORT_NAME core)
+target_compile_features(mixedloop_core INTERFACE cxx_std_17)
+target_include_directories(mixedloop_core INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(mixedloop
-  PUBLIC Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json urdfdom::urdfdom_model tinyxml2::tinyxml2)
-if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  target_compile_options(mixedloop PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(mixedloop_core INTERFACE Eigen3::Eigen)
+
+# mixedloop::io: run configurations (JSON), URDF, the step tables and the run loop, compiled;
+# mixedloop::mixedloop: both.
+option(MIXEDLOOP_BUILD_IO "Build mixedloop::io (needs nlohmann-json, urdfdom, tinyxml2)" ON)
+if(MIXEDLOOP_BUILD_IO)
+  find_package(nlohmann_json 3 REQUIRED)
+  find_package(urdfdom REQUIRED)
+  find_package(tinyxml2 REQUIRED)
+  file(GLOB MIXEDLOOP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+  add_library(mixedloop_io STATIC ${MIXEDLOOP_SOURCES})
+  add_library(mixedloop::io ALIAS mixedloop_io)
+  set_target_properties(mixedloop_io PROPERTIES EXPORT_NAME io OUTPUT_NAME mixedloop_io
+                                                POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(mixedloop_io
+    PUBLIC mixedloop_core
+    PRIVATE nlohmann_json::nlohmann_json urdfdom::urdfdom_model tinyxml2::tinyxml2)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    target_compile_options(mixedloop_io PRIVATE -Wall -Wextra -Wpedantic)
+  endif()
+  add_library(mixedloop INTERFACE)
+  add_library(mixedloop::mixedloop ALIAS mixedloop)
+  set_target_properties(mixedloop PROPERTIES EXPORT_NAME mixedloop)
+  target_link_libraries(mixedloop INTERFACE mixedloop_core mixedloop_io)
+else()
+  set(MIXEDLOOP_BUILD_APPS OFF)
+  set(MIXEDLOOP_BUILD_TESTS OFF)
+  set(MIXEDLOOP_BUILD_BENCH OFF)
 endif()
 
 if(MIXEDLOOP_BUILD_APPS)
@@ -56,13 +76,17 @@ if(MIXEDLOOP_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists
 endif()
 
 if(MIXEDLOOP_INSTALL)
-  include(GNUInstallDirs)
   include(CMakePackageConfigHelpers)
-  install(TARGETS mixedloop EXPORT mixedloopTargets
-          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(TARGETS mixedloop_core EXPORT mixedloopCoreTargets)
   install(DIRECTORY include/mixedloop DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  install(EXPORT mixedloopTargets NAMESPACE mixedloop::
+  install(EXPORT mixedloopCoreTargets NAMESPACE mixedloop::
           DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mixedloop)
+  if(MIXEDLOOP_BUILD_IO)
+    install(TARGETS mixedloop_io mixedloop EXPORT mixedloopIoTargets
+            ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+    install(EXPORT mixedloopIoTargets NAMESPACE mixedloop::
+            DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mixedloop)
+  endif()
   configure_package_config_file(cmake/mixedloopConfig.cmake.in
     ${CMAKE_CURRENT_BINARY_DIR}/mixedloopConfig.cmake
     INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mixedloop)

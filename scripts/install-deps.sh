@@ -4,6 +4,7 @@
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
+  ccache                 # compiler cache: a rebuild (or CI on the same machine) reuses objects
   libeigen3-dev          # linear algebra, the core's only dependency
   nlohmann-json3-dev     # JSON run configurations
   liburdfdom-dev         # URDF robots

@@ -11,14 +11,20 @@ endif()
 
 add_library(mixedloop_test_support INTERFACE)
 target_include_directories(mixedloop_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(mixedloop_test_support INTERFACE
-  MIXEDLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  MIXEDLOOP_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-  MIXEDLOOP_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+# The paths the tests read are in a generated header (test_paths.hpp), not in every compile
+# command: the other tests' commands then do not depend on where the checkout is, and ccache
+# (scripts/test.sh) reuses their objects from another clone.
+set(_mixedloop_mlrobot_define "")
 if(TARGET mlrobot)
-  target_compile_definitions(mixedloop_test_support INTERFACE
-    MIXEDLOOP_MLROBOT="$<TARGET_FILE:mlrobot>")
+  set(_mixedloop_mlrobot_define "#define MIXEDLOOP_MLROBOT \"$<TARGET_FILE:mlrobot>\"\n")
 endif()
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/test_paths.hpp CONTENT
+"#pragma once
+#define MIXEDLOOP_SOURCE_DIR \"${PROJECT_SOURCE_DIR}\"
+#define MIXEDLOOP_TEST_DATA_DIR \"${CMAKE_CURRENT_SOURCE_DIR}/data\"
+#define MIXEDLOOP_BINARY_DIR \"${CMAKE_CURRENT_BINARY_DIR}\"
+${_mixedloop_mlrobot_define}")
+target_include_directories(mixedloop_test_support INTERFACE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(mixedloop_test_support INTERFACE mixedloop::mixedloop ${MIXEDLOOP_CATCH_MAIN})
 
 file(GLOB_RECURSE MIXEDLOOP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
@@ -39,6 +45,22 @@ foreach(src IN LISTS MIXEDLOOP_TEST_SOURCES)
   endif()
   add_test(NAME ${area}/${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
+
+# The README's "Using the library" example, taken from README.md at configure time, compiled and
+# run as a test: the code a new user copies is the code that is tested.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/README.md)
+file(READ ${PROJECT_SOURCE_DIR}/README.md _mixedloop_readme)
+string(REGEX MATCH "<!-- example: test_readme_example -->\n```cpp\n(.*)\n```\n<!-- end of example -->"
+       _mixedloop_example "${_mixedloop_readme}")
+if(NOT _mixedloop_example)
+  message(FATAL_ERROR "README.md: no C++ block between <!-- example: test_readme_example --> and <!-- end of example -->")
+endif()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp.new "${CMAKE_MATCH_1}\n")
+configure_file(${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp.new
+               ${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp COPYONLY)
+add_executable(test_readme_example ${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp)
+target_link_libraries(test_readme_example PRIVATE mixedloop::core)
+add_test(NAME docs/test_readme_example COMMAND test_readme_example)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/packaging/CMakeLists.txt)
   add_subdirectory(packaging)

@@ -21,10 +21,10 @@ int main()
                "estimates": {"b": -30, "c": 100, "d": 150}}
   })";
   const mixedloop::RunConfig config = mixedloop::parseRunConfig(json, "consumer.json", ".");
-  mixedloop::Data data(config.model);
+  mixedloop::Data data(config.model, config.actuation);
   mixedloop::VectorX q = config.q_start, qd = mixedloop::VectorX::Zero(config.model.nv()), qdd = qd;
   mixedloop::setDrivenState(config.motion, 1, q, qd, qdd);
-  const auto result = mixedloop::analyzeKinematics(config.model, data, q, qd, qdd);
+  const auto result = mixedloop::analyzeKinematics(config.model, config.actuation, data, q, qd, qdd);
   if (!result || !(data.loops[0].residual < 1e-12)) {
     std::cerr << "consumer: the four-bar did not close\n";
     return 1;
