@@ -21,17 +21,19 @@ int main()
   addDh("d", "rocker", "ground", -2.5);
   const Model model = builder.build();
   const double deg = 3.14159265358979323846 / 180;
-  for (const char* driven : {"a", "d"}) {
+  VectorX q(4);
+  q << 60 * deg, -30 * deg, 100 * deg, 150 * deg;  // the crank angle, estimates of the others
+  for (const char* driven : {"a", "d"}) {  // the second task starts where the first closed
     const Actuation task = makeActuation(model, {driven});
     Data data(model, task);
-    VectorX q(4), qd = VectorX::Zero(4), qdd = VectorX::Zero(4);
-    q << 60 * deg, -30 * deg, 100 * deg, 150 * deg;
+    VectorX qd = VectorX::Zero(4), qdd = VectorX::Zero(4);
     qd[task.driven_variables[0]] = 1;
     const LoopClosureResult result = analyzeKinematics(model, task, data, q, qd, qdd);
     Eigen::MatrixXd S(model.nv(), task.nd());
     if (result) computeDrivenJacobian(model, task, data, S);
     if (!result || !(data.loops[0].residual < 1e-12) || !((S.col(0) - qd).norm() < 1e-12)) {
-      std::cerr << "core_consumer: the four-bar driven from '" << driven << "' did not close\n";
+      std::cerr << "core_consumer: the four-bar driven from '" << driven << "' did not close: "
+                << toString(result.status) << "\n";
       return 1;
     }
     std::cout << "core_consumer: driven from '" << driven << "', residual " << data.loops[0].residual << "\n";
