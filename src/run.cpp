@@ -62,7 +62,14 @@ std::string mobilityText(const Model& m, const Actuation& a, const MobilityRepor
   return s.str();
 }
 
-/// Cheap checks of a configuration built by hand rather than by the parser.
+/// Whether the task drives the joint (all its variables are driven together).
+bool jointDriven(const Actuation& a, const JointTpl<double>& j)
+{
+  return j.nq() > 0 && a.isDriven(j.var_theta >= 0 ? j.var_theta : j.var_s);
+}
+
+/// Cheap checks of a configuration built by hand rather than by the parser (made once, by each
+/// entry point below, before anything is sized from it).
 void checkSizes(const RunConfig& config)
 {
   const int nv = config.model.nv();
@@ -87,7 +94,6 @@ void checkSizes(const RunConfig& config)
 MobilityReport mobilityAtStart(const RunConfig& config, Data& data, VectorX& q, VectorX& qd,
                                VectorX& qdd, LoopClosureResult* closure = nullptr)
 {
-  checkSizes(config);
   q = config.q_start;
   qd.setZero();
   qdd.setZero();
@@ -196,7 +202,7 @@ std::string describeTopology(const RunConfig& config)
     const auto& jt = m.joints[static_cast<std::size_t>(j)];
     s << "  " << quoted(m.links[static_cast<std::size_t>(jt.parent)].name) << " -> "
       << quoted(m.links[static_cast<std::size_t>(jt.child)].name) << "  joint " << quoted(jt.name)
-      << " (" << toString(jt.type) << (jt.nq() > 0 && a.isDriven(jt.var_theta >= 0 ? jt.var_theta : jt.var_s) ? ", driven" : "") << ")\n";
+      << " (" << toString(jt.type) << (jointDriven(a, jt) ? ", driven" : "") << ")\n";
   }
   s << "loops: " << m.loops.size() << "\n";
   for (std::size_t l = 0; l < m.loops.size(); ++l) {
