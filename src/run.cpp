@@ -1,8 +1,13 @@
 // The step loop (`mlrobot run`) and the topology report (`mlrobot check`).
 
 #include <mixedloop/io.hpp>
+#include <mixedloop/run_arrays.hpp>
 #include <mixedloop/tables.hpp>
 
+#include "run_loop.hpp"
+
+#include <algorithm>
+#include <array>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -68,9 +73,50 @@ bool jointDriven(const Actuation& a, const JointTpl<double>& j)
   return j.nq() > 0 && a.isDriven(j.var_theta >= 0 ? j.var_theta : j.var_s);
 }
 
-/// Cheap checks of a configuration built by hand rather than by the parser (made once, by each
-/// entry point below, before anything is sized from it).
-void checkSizes(const RunConfig& config)
+std::string closureText(const Model& m, const LoopClosureResult& r)
+{
+  std::ostringstream s;
+  s.precision(3);
+  if (r) {
+    s << "closed in " << r.iterations << " iterations";
+  } else {
+    s << "loop " << quoted(m.loops[static_cast<std::size_t>(r.loop)].name) << ": "
+      << toString(r.status) << " after " << r.iterations << " iterations, residual " << r.residual
+      << ", sigma_min/sigma_max " << r.sigma_min;
+  }
+  return s.str();
+}
+
+/// The message of a numerical failure at `step` ("step 3: loop 'base' (cut joint ...): ...").
+std::string failureText(const Model& model, const Actuation& task, const SolverSettings& solver,
+                        const LoopClosureResult& res, int step)
+{
+  const auto& loop = model.loops[static_cast<std::size_t>(res.loop)];
+  std::ostringstream s;
+  s.precision(3);
+  s << "step " << step << ": loop " << quoted(loop.name) << " (cut joint "
+    << quoted(model.joints[static_cast<std::size_t>(loop.cut_joint)].name);
+  if (task.groups[static_cast<std::size_t>(res.group)].loops.size() > 1)
+    s << ", solved with loops " << groupLoops(model, task, res.group);
+  s << "): " << toString(res.status) << " after " << res.iterations << " iterations, residual "
+    << res.residual << ", sigma_min/sigma_max " << res.sigma_min << " (dead-point tolerance "
+    << solver.dead_point_tolerance << ")";
+  if (res.status == SolveStatus::DeadPoint)
+    s << ": the loop Jacobian lost rank (a locking position)";
+  else
+    s << ": the loop does not close from here (the links cannot meet, or the estimates are too far)";
+  if (step > 1)
+    s << "; steps 1-" << (step - 1) << " are complete in the tables";
+  else
+    s << "; no step is complete";
+  return s.str();
+}
+
+}  // namespace
+
+namespace detail {
+
+void checkRunConfig(const RunConfig& config)
 {
   const int nv = config.model.nv();
   if (config.actuation.model_id != config.model.id)
@@ -86,109 +132,157 @@ void checkSizes(const RunConfig& config)
   checkLoads(config.model, config.loads);
 }
 
-/// The mobility check on step 1: the loops are first closed from the estimates (with the step-1
-/// driven values), then the ranks are taken where the closure ended. At the estimates themselves an
-/// over-constrained loop (a Bennett linkage, say) has more rank than at closure and would be
-/// misreported; where the closure failed, the ranks at its last iterate still tell an under- or
-/// over-determined loop from one that merely did not close. `closure` receives the step-1 result.
-MobilityReport mobilityAtStart(const RunConfig& config, Data& data, VectorX& q, VectorX& qd,
-                               VectorX& qdd, LoopClosureResult* closure = nullptr)
+// The loops are first closed from the estimates (with the step-1 driven values), then the ranks
+// are taken where the closure ended. At the estimates themselves an over-constrained loop (a
+// Bennett linkage, say) has more rank than at closure and would be misreported; where the closure
+// failed, the ranks at its last iterate still tell an under- or over-determined loop from one that
+// merely did not close. `closure` receives the step-1 result.
+MobilityReport startMobility(const RunParts& run, Data& data, VectorX& q, VectorX& qd,
+                             VectorX& qdd, LoopClosureResult* closure)
 {
-  q = config.q_start;
+  q = run.config.q_start;
   qd.setZero();
   qdd.setZero();
-  setDrivenState(config.motion, 1, q, qd, qdd);
-  const LoopClosureResult res = solveLoopClosure(config.model, config.actuation, data, q, config.solver);
+  setDrivenState(run.motion, 1, q, qd, qdd);
+  resetWarmStart(data);
+  const LoopClosureResult res = solveLoopClosure(run.model, run.task, data, q, run.config.solver);
   if (closure) *closure = res;
-  return checkMobility(config.model, config.actuation, q);
+  return checkMobility(run.model, run.task, q);
 }
 
-std::string closureText(const Model& m, const LoopClosureResult& r)
+std::string mobilityMessage(const RunParts& run, const MobilityReport& r)
 {
-  std::ostringstream s;
-  s.precision(3);
-  if (r) {
-    s << "closed in " << r.iterations << " iterations";
-  } else {
-    s << "loop " << quoted(m.loops[static_cast<std::size_t>(r.loop)].name) << ": "
-      << toString(r.status) << " after " << r.iterations << " iterations, residual " << r.residual
-      << ", sigma_min/sigma_max " << r.sigma_min;
-  }
-  return s.str();
+  return mobilityText(run.model, run.task, r);
 }
+
+RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, VectorX& qdd,
+                    StepSink& sink)
+{
+  const Model& model = run.model;
+  const Actuation& task = run.task;
+  const RunConfig& config = run.config;
+  RunOutcome outcome;
+  outcome.mobility = startMobility(run, data, q, qd, qdd);
+  if (!outcome.mobility)
+    throw InputError(config.path + ": " + mobilityText(model, task, outcome.mobility));
+  sink.begin();
+  // Step 1 from the estimates, as the mobility check's closure did.
+  resetWarmStart(data);
+  q = config.q_start;
+  for (int step = 1; step <= config.steps; ++step) {
+    setDrivenState(run.motion, step, q, qd, qdd);
+    const LoopClosureResult res = analyzeKinematics(model, task, data, q, qd, qdd, config.solver);
+    if (!res) {
+      outcome.failure = res;
+      outcome.failed_step = step;
+      outcome.message = failureText(model, task, config.solver, res, step);
+      break;
+    }
+    computeDynamics(model, task, data, run.loads);
+    const DynamicsReport dynamics = checkDynamics(model, task, data, qd, run.loads);
+    sink.write(step, data, q, qd, qdd, dynamics);
+    outcome.steps_completed = step;
+  }
+  return outcome;
+}
+
+}  // namespace detail
+
+namespace {
+
+/// The CSV tables as a sink.
+class CsvSink : public detail::StepSink {
+ public:
+  CsvSink(const RunConfig& c, const std::string& dir)
+      : tables_(c.model, c.points, c.units, c.output_frame), dir_(dir) {}
+  void begin() override { tables_.open(dir_); }
+  void write(int step, const Data& data, const VectorX& q, const VectorX& qd, const VectorX& qdd,
+             const DynamicsReport& dynamics) override
+  {
+    tables_.writeStep(step, data, q, qd, qdd, dynamics);
+  }
+  void close() { tables_.close(); }
+
+ private:
+  StepTables tables_;
+  std::string dir_;
+};
+
+/// The tables in memory as a sink.
+class ArraySink : public detail::StepSink {
+ public:
+  ArraySink(const RunConfig& c, const std::vector<Table>& keep, RunArrays& out)
+      : values_(c.model, c.points, c.units, c.output_frame), out_(out)
+  {
+    for (std::size_t t = 0; t < kTableCount; ++t) {
+      TableArray& a = out_.tables[t];
+      a.layout = values_.layout(static_cast<Table>(t));
+      kept_[t] = keep.empty() || std::find(keep.begin(), keep.end(), static_cast<Table>(t)) != keep.end();
+      if (kept_[t]) a.values.reserve(static_cast<std::size_t>(a.layout.size()) * static_cast<std::size_t>(c.steps));
+    }
+  }
+  void write(int, const Data& data, const VectorX& q, const VectorX& qd, const VectorX& qdd,
+             const DynamicsReport& dynamics) override
+  {
+    for (std::size_t t = 0; t < kTableCount; ++t) {
+      if (!kept_[t]) continue;
+      TableArray& a = out_.tables[t];
+      const std::size_t n = a.values.size();
+      a.values.resize(n + static_cast<std::size_t>(a.layout.size()));
+      values_.fill(static_cast<Table>(t), data, q, qd, qdd, dynamics, a.values.data() + n);
+      ++a.steps;
+    }
+  }
+
+ private:
+  TableValues values_;
+  RunArrays& out_;
+  std::array<bool, kTableCount> kept_{};
+};
 
 }  // namespace
 
 MobilityReport checkStartMobility(const RunConfig& config, std::string* message)
 {
-  checkSizes(config);
+  detail::checkRunConfig(config);
   Data data(config.model, config.actuation);
   const int nv = config.model.nv();
   VectorX q(nv), qd(nv), qdd(nv);
-  const MobilityReport r = mobilityAtStart(config, data, q, qd, qdd);
+  const detail::RunParts run(config);
+  const MobilityReport r = detail::startMobility(run, data, q, qd, qdd);
   if (message) *message = mobilityText(config.model, config.actuation, r);
   return r;
 }
 
 RunOutcome runAnalysis(const RunConfig& config, const std::string& output_directory)
 {
-  const Model& model = config.model;
-  const Actuation& task = config.actuation;
-  checkSizes(config);
-  Data data(model, task);
-  VectorX q(model.nv()), qd(model.nv()), qdd(model.nv());
-  RunOutcome outcome;
-  outcome.mobility = mobilityAtStart(config, data, q, qd, qdd);
-  if (!outcome.mobility)
-    throw InputError(config.path + ": " + mobilityText(model, task, outcome.mobility));
-
-  StepTables tables(model, config.points, config.units, config.output_frame);
-  tables.open(output_directory);
-  // Step 1 from the estimates, as the mobility check's closure did.
-  resetWarmStart(data);
-  q = config.q_start;
-  for (int step = 1; step <= config.steps; ++step) {
-    setDrivenState(config.motion, step, q, qd, qdd);
-    const LoopClosureResult res = analyzeKinematics(model, task, data, q, qd, qdd, config.solver);
-    if (!res) {
-      outcome.failure = res;
-      outcome.failed_step = step;
-      const auto& loop = model.loops[static_cast<std::size_t>(res.loop)];
-      std::ostringstream s;
-      s.precision(3);
-      s << "step " << step << ": loop " << quoted(loop.name) << " (cut joint "
-        << quoted(model.joints[static_cast<std::size_t>(loop.cut_joint)].name);
-      if (task.groups[static_cast<std::size_t>(res.group)].loops.size() > 1)
-        s << ", solved with loops " << groupLoops(model, task, res.group);
-      s << "): " << toString(res.status) << " after " << res.iterations
-        << " iterations, residual " << res.residual << ", sigma_min/sigma_max " << res.sigma_min
-        << " (dead-point tolerance " << config.solver.dead_point_tolerance << ")";
-      if (res.status == SolveStatus::DeadPoint)
-        s << ": the loop Jacobian lost rank (a locking position)";
-      else
-        s << ": the loop does not close from here (the links cannot meet, or the estimates are "
-             "too far)";
-      if (step > 1)
-        s << "; steps 1-" << (step - 1) << " are complete in the tables";
-      else
-        s << "; no step is complete";
-      outcome.message = s.str();
-      break;
-    }
-    computeDynamics(model, task, data, config.loads);
-    const DynamicsReport dynamics = checkDynamics(model, task, data, qd, config.loads);
-    tables.writeStep(step, data, q, qd, qdd, dynamics);
-    outcome.steps_completed = step;
-  }
-  tables.close();
+  detail::checkRunConfig(config);
+  Data data(config.model, config.actuation);
+  const int nv = config.model.nv();
+  VectorX q(nv), qd(nv), qdd(nv);
+  CsvSink sink(config, output_directory);
+  const RunOutcome outcome = detail::runSteps(detail::RunParts(config), data, q, qd, qdd, sink);
+  sink.close();
   return outcome;
+}
+
+RunArrays runInMemory(const RunConfig& config, const std::vector<Table>& keep)
+{
+  detail::checkRunConfig(config);
+  Data data(config.model, config.actuation);
+  const int nv = config.model.nv();
+  VectorX q(nv), qd(nv), qdd(nv);
+  RunArrays out;
+  ArraySink sink(config, keep, out);
+  out.outcome = detail::runSteps(detail::RunParts(config), data, q, qd, qdd, sink);
+  return out;
 }
 
 std::string describeTopology(const RunConfig& config)
 {
   const Model& m = config.model;
   const Actuation& a = config.actuation;
-  checkSizes(config);
+  detail::checkRunConfig(config);
   std::ostringstream s;
   s << "robot: " << (m.name.empty() ? config.path : m.name) << "\n";
   {
@@ -228,7 +322,7 @@ std::string describeTopology(const RunConfig& config)
   Data data(m, a);
   VectorX q(m.nv()), qd(m.nv()), qdd(m.nv());
   LoopClosureResult closure;
-  const MobilityReport r = mobilityAtStart(config, data, q, qd, qdd, &closure);
+  const MobilityReport r = detail::startMobility(detail::RunParts(config), data, q, qd, qdd, &closure);
   if (r)
     s << "degrees of freedom: " << a.driven_variables.size()
       << " (the driven variables; the loops determine the " << a.unknown_variables.size()

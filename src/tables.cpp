@@ -101,34 +101,29 @@ const char* StepTables::header(Table t, bool cylindrical)
 
 StepTables::StepTables(const Model& model, const std::vector<Point>& points, const Units& units,
                        OutputFrame frame)
-    : model_(model),
-      points_(points),
-      units_(units),
-      frame_(frame),
-      angle_factor_(1.0 / units.toRadians()),
-      buffers_(static_cast<std::size_t>(Table::Count)),
-      files_(static_cast<std::size_t>(Table::Count)),
-      paths_(static_cast<std::size_t>(Table::Count))
+    : values_(model, points, units, frame),
+      row_labels_(kTableCount),
+      buffers_(kTableCount),
+      files_(kTableCount),
+      paths_(kTableCount)
 {
-  for (const auto& l : model.links) link_names_.push_back(csvField(l.name));
-  for (const auto& j : model.joints) joint_names_.push_back(csvField(j.name));
-  for (const auto& p : points) point_names_.push_back(csvField(p.name));
-  for (const auto& l : model.loops) loop_names_.push_back(csvField(l.name));
-  for (const auto& j : model.joints) cylindrical_ = cylindrical_ || j.type == JointType::Cylindrical;
-  // Room for one step: a row is its names plus at most 32 characters per number.
-  auto names = [](const std::vector<std::string>& v) {
-    std::size_t n = 0;
-    for (const auto& s : v) n += s.size();
-    return n;
-  };
-  const std::size_t row = 16 + 32 * 9;
-  buffer(Table::Joints).reserve(static_cast<std::size_t>(model.nv()) * (row + 8) + names(joint_names_) * 2);
-  buffer(Table::Points).reserve(points.size() * (16 + 32 * 9) + names(point_names_) + names(link_names_) * points.size());
-  buffer(Table::Links).reserve(model.links.size() * (16 + 32 * 6) + names(link_names_));
-  buffer(Table::Reactions).reserve(model.joints.size() * (16 + 32 * 8) + names(joint_names_));
-  buffer(Table::Solver).reserve((model.loops.size() + 1) * (16 + 32 * 5) + names(loop_names_));
-  // A buffer holds up to a block plus one step before it is written.
-  for (auto& b : buffers_) b.reserve(std::max<std::size_t>(b.capacity(), 256) + kBlockBytes);
+  std::size_t numbers = 0;
+  for (std::size_t t = 0; t < kTableCount; ++t) {
+    const TableLayout& l = values_.layout(static_cast<Table>(t));
+    numbers = std::max<std::size_t>(numbers, static_cast<std::size_t>(l.size()));
+    // Room for one step: the step, the labels, and at most 32 characters per number.
+    std::size_t step_bytes = 0;
+    for (int r = 0; r < l.rows(); ++r) {
+      std::string labels;
+      for (std::size_t c = 0; c < l.label_columns.size(); ++c)
+        labels += csvField(l.labels[static_cast<std::size_t>(r) * l.label_columns.size() + c]) + ",";
+      step_bytes += 24 + labels.size() + 33 * static_cast<std::size_t>(l.columns());
+      row_labels_[t].push_back(std::move(labels));
+    }
+    // A buffer holds up to a block plus one step before it is written.
+    buffers_[t].reserve(std::max<std::size_t>(step_bytes, 256) + kBlockBytes);
+  }
+  numbers_.resize(numbers);
 }
 
 StepTables::~StepTables()
@@ -153,8 +148,12 @@ void StepTables::open(const std::string& directory)
     files_[t].reset(std::fopen(paths_[t].c_str(), "wb"));
     if (!files_[t]) throw InputError(paths_[t] + ": cannot write: " + std::strerror(errno));
     std::setvbuf(files_[t].get(), nullptr, _IONBF, 0);  // the blocks are buffered here
-    const char* h = header(static_cast<Table>(t), cylindrical_);
-    if (std::fputs(h, files_[t].get()) < 0 || std::fflush(files_[t].get()) != 0)
+    const TableLayout& l = values_.layout(static_cast<Table>(t));
+    std::string h = "step";
+    for (const auto& c : l.label_columns) h += "," + c;
+    for (const auto& c : l.number_columns) h += "," + c;
+    h += "\n";
+    if (std::fputs(h.c_str(), files_[t].get()) < 0 || std::fflush(files_[t].get()) != 0)
       throw InputError(paths_[t] + ": cannot write");
   }
 }
@@ -166,11 +165,10 @@ void StepTables::writeStep(int step, const Data& data, const VectorX& q, const V
   step_prefix_size_ = static_cast<std::size_t>(
       std::to_chars(step_prefix_, step_prefix_ + sizeof step_prefix_ - 1, step).ptr - step_prefix_);
   step_prefix_[step_prefix_size_++] = ',';
-  formatJoints(q, qd, qdd);
-  formatPoints(data);
-  formatLinks(data);
-  formatReactions(data);
-  formatSolver(data, dynamics);
+  for (std::size_t t = 0; t < kTableCount; ++t) {
+    values_.fill(static_cast<Table>(t), data, q, qd, qdd, dynamics, numbers_.data());
+    format(t);
+  }
   // The step is complete: the buffers hold whole steps only. A table's buffer goes to its file
   // once it holds a block, so a failed step or an exception leaves the steps before it and nothing
   // half (close() writes the rest).
@@ -211,136 +209,24 @@ std::size_t StepTables::capacity() const
   return n;
 }
 
-void StepTables::formatJoints(const VectorX& q, const VectorX& qd, const VectorX& qdd)
+void StepTables::format(std::size_t t)
 {
-  Buffer& b = buffer(Table::Joints);
-  for (int v = 0; v < model_.nv(); ++v) {
-    const Variable& var = model_.variables[static_cast<std::size_t>(v)];
-    const bool angle = var.kind == VariableKind::Theta;
+  const TableLayout& l = values_.layout(static_cast<Table>(t));
+  Buffer& b = buffers_[t];
+  const double* x = numbers_.data();
+  std::size_t i = 0;
+  for (int r = 0; r < l.rows(); ++r) {
     b.put(step_prefix_, step_prefix_size_);
-    b.put(joint_names_[static_cast<std::size_t>(var.joint)]);
-    b.put(angle ? ",theta," : ",s,");
-    b.putNumber(angle ? q[v] * angle_factor_ : q[v]);
-    b.put(',');
-    b.putNumber(qd[v]);
-    b.put(',');
-    b.putNumber(qdd[v]);
-    b.put('\n');
-  }
-}
-
-namespace {
-template <typename B> void putVector(B& b, const Vector3& x)
-{
-  for (int i = 0; i < 3; ++i) {
-    b.put(',');
-    b.putNumber(x[i]);
-  }
-}
-}  // namespace
-
-void StepTables::formatPoints(const Data& data)
-{
-  Buffer& b = buffer(Table::Points);
-  for (std::size_t p = 0; p < points_.size(); ++p) {
-    const int link = points_[p].link;
-    const PointState ps = pointState(model_, data, points_[p]);
-    b.put(step_prefix_, step_prefix_size_);
-    b.put(point_names_[p]);
-    b.put(',');
-    b.put(link_names_[static_cast<std::size_t>(link)]);
-    if (frame_ == OutputFrame::Link) {
-      const Transform& oMl = data.oMi[static_cast<std::size_t>(link)];
-      const Matrix3 lRo = oMl.linear().transpose();
-      putVector(b, lRo * (ps.position - oMl.translation()));
-      putVector(b, lRo * ps.velocity);
-      putVector(b, lRo * ps.acceleration);
-    } else {
-      putVector(b, ps.position);
-      putVector(b, ps.velocity);
-      putVector(b, ps.acceleration);
+    b.put(row_labels_[t][static_cast<std::size_t>(r)]);
+    for (int c = 0; c < l.columns(); ++c, ++i) {
+      if (c > 0) b.put(',');
+      if (!l.present[i]) continue;
+      if (l.integer_columns[static_cast<std::size_t>(c)])
+        b.putInt(static_cast<long long>(x[i]));
+      else
+        b.putNumber(x[i]);
     }
     b.put('\n');
-  }
-}
-
-void StepTables::formatLinks(const Data& data)
-{
-  Buffer& b = buffer(Table::Links);
-  for (int l = 1; l < model_.nlinks(); ++l) {
-    const std::size_t li = static_cast<std::size_t>(l);
-    b.put(step_prefix_, step_prefix_size_);
-    b.put(link_names_[li]);
-    const Vector3 w = data.v[li].tail<3>();
-    const Vector3 alpha = data.a[li].tail<3>();
-    if (frame_ == OutputFrame::Link) {
-      const Matrix3 lRo = data.oMi[li].linear().transpose();
-      putVector(b, lRo * w);
-      putVector(b, lRo * alpha);
-    } else {
-      putVector(b, w);
-      putVector(b, alpha);
-    }
-    b.put('\n');
-  }
-}
-
-void StepTables::formatReactions(const Data& data)
-{
-  Buffer& b = buffer(Table::Reactions);
-  for (int j = 0; j < model_.njoints(); ++j) {
-    const auto ji = static_cast<std::size_t>(j);
-    const auto& joint = model_.joints[ji];
-    b.put(step_prefix_, step_prefix_size_);
-    b.put(joint_names_[ji]);
-    const Vector6& r = data.reaction[ji];
-    if (frame_ == OutputFrame::Link) {
-      const Matrix3 cRo = data.oMi[static_cast<std::size_t>(joint.child)].linear().transpose();
-      putVector(b, cRo * r.head<3>());
-      putVector(b, cRo * r.tail<3>());
-    } else {
-      putVector(b, r.head<3>());
-      putVector(b, r.tail<3>());
-    }
-    // effort: the torque of a revolute or cylindrical joint, the force of a prismatic one.
-    const int primary = joint.var_theta >= 0 ? joint.var_theta : joint.var_s;
-    b.put(',');
-    if (primary >= 0) b.putNumber(data.effort[primary]);
-    if (cylindrical_) {
-      b.put(',');
-      if (joint.type == JointType::Cylindrical) b.putNumber(data.effort[joint.var_s]);
-    }
-    b.put('\n');
-  }
-}
-
-void StepTables::formatSolver(const Data& data, const DynamicsReport& dynamics)
-{
-  Buffer& b = buffer(Table::Solver);
-  auto checks = [&] {
-    b.put(',');
-    b.putNumber(dynamics.wrench_imbalance);
-    b.put(',');
-    b.putNumber(dynamics.power_residual);
-    b.put('\n');
-  };
-  for (std::size_t l = 0; l < model_.loops.size(); ++l) {
-    const auto& r = data.loops[l];
-    b.put(step_prefix_, step_prefix_size_);
-    b.put(loop_names_[l]);
-    b.put(',');
-    b.putInt(r.iterations);
-    b.put(',');
-    b.putNumber(r.residual);
-    b.put(',');
-    b.putNumber(r.sigma_min);
-    checks();
-  }
-  if (model_.loops.empty()) {
-    // No loop: the step's dynamics checks still get a row.
-    b.put(step_prefix_, step_prefix_size_);
-    b.put(",,,");
-    checks();
   }
 }
 

@@ -5,6 +5,7 @@
 // stops keeps the complete steps before it and nothing half.
 
 #include <mixedloop/io.hpp>
+#include <mixedloop/table_values.hpp>
 
 #include <cstdio>
 #include <cstring>
@@ -45,11 +46,11 @@ std::string csvField(const std::string& s);
 ///   gets one row per step with the loop, iterations, residual and sigma_min fields empty.
 class StepTables {
  public:
-  /// The tables there are. To add one, add its id before Count, its file name and header in
-  /// tables.cpp, and a format function called from writeStep.
-  enum class Table { Joints, Points, Links, Reactions, Solver, Count };
+  /// The tables there are (table_values.hpp).
+  using Table = mixedloop::Table;
 
-  /// Tables of `model` with the points of interest `points` (both must outlive the tables).
+  /// Tables of `model` with the points of interest `points` (both must outlive the tables). The
+  /// numbers are those of TableValues (table_values.hpp), formatted.
   StepTables(const Model& model, const std::vector<Point>& points, const Units& units, OutputFrame frame);
   ~StepTables();
   StepTables(const StepTables&) = delete;
@@ -73,7 +74,9 @@ class StepTables {
   std::size_t capacity() const;
 
   static const char* fileName(Table t);
-  /// The header row of a table (reactions.csv has `effort_s` when `cylindrical`).
+  /// The header row of a table as DESIGN.md section 4 gives it (reactions.csv has `effort_s` when
+  /// `cylindrical`). The files get the header of their TableLayout, which the tests check against
+  /// this one.
   static const char* header(Table t, bool cylindrical = false);
 
  private:
@@ -109,22 +112,15 @@ class StepTables {
   static constexpr std::size_t kBlockBytes = std::size_t(1) << 17;
   /// Writes buffer t to its file and empties it.
   void flush(std::size_t t);
-  void formatJoints(const VectorX& q, const VectorX& qd, const VectorX& qdd);
-  void formatPoints(const Data& data);
-  void formatLinks(const Data& data);
-  void formatReactions(const Data& data);
-  void formatSolver(const Data& data, const DynamicsReport& dynamics);
-  Buffer& buffer(Table t) { return buffers_[static_cast<std::size_t>(t)]; }
+  /// Appends the rows of table t (its numbers in values_) to its buffer.
+  void format(std::size_t t);
 
-  const Model& model_;
-  const std::vector<Point>& points_;
-  Units units_;
-  OutputFrame frame_;
-  double angle_factor_;  ///< from radians to units.angle
-  bool cylindrical_ = false;  ///< the model has a cylindrical joint: reactions.csv has effort_s
-  char step_prefix_[24] = {};  ///< "step," of the step being written
+  TableValues values_;
+  std::vector<double> numbers_;  ///< one step of one table (the largest)
+  char step_prefix_[24] = {};    ///< "step," of the step being written
   std::size_t step_prefix_size_ = 0;
-  std::vector<std::string> link_names_, joint_names_, point_names_, loop_names_;  // CSV-quoted
+  /// Per table and row: the CSV-quoted labels, each followed by a comma ("j1,theta,").
+  std::vector<std::vector<std::string>> row_labels_;
   std::vector<Buffer> buffers_;
   std::vector<std::unique_ptr<std::FILE, FileCloser>> files_;
   std::vector<std::string> paths_;

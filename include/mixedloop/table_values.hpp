@@ -1,0 +1,71 @@
+#pragma once
+// The numbers of the step tables (DESIGN.md section 4) apart from how they are written: the rows a
+// table has in each step, its label and number columns, and the numbers of one step. The CSV
+// tables (tables.hpp), the in-memory runs (run_arrays.hpp) and the Python package print or keep
+// these same values, so they agree to the bit.
+
+#include <mixedloop/io.hpp>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace mixedloop {
+
+/// The step tables. To add one, add its id before Count and a fill function in table_values.cpp.
+enum class Table { Joints, Points, Links, Reactions, Solver, Count };
+constexpr std::size_t kTableCount = static_cast<std::size_t>(Table::Count);
+
+/// "joints", "points", "links", "reactions", "solver" (the CSV file names without ".csv").
+const char* tableName(Table t);
+/// The table of that name; throws InputError for another name.
+Table tableFromName(const std::string& name);
+
+/// The shape of one table in one step: `rows()` rows, each with label fields (names, as in the CSV
+/// before the numbers) and numbers. Every step has the same rows.
+struct TableLayout {
+  Table table = Table::Joints;
+  std::vector<std::string> label_columns;   ///< e.g. {"joint", "var"}
+  std::vector<std::string> labels;          ///< rows() x label_columns, row-major, unquoted
+  std::vector<std::string> number_columns;  ///< e.g. {"q", "qd", "qdd"}
+  std::vector<bool> integer_columns;        ///< per number column: written as an integer
+  /// rows() x columns(), row-major: false where the CSV field is empty (the value is then NaN:
+  /// the effort of a fixed joint, the loop fields of a model without loops).
+  std::vector<bool> present;
+  int rows() const { return label_columns.empty() ? 0 : static_cast<int>(labels.size() / label_columns.size()); }
+  int columns() const { return static_cast<int>(number_columns.size()); }
+  int size() const { return rows() * columns(); }  ///< numbers per step
+};
+
+/// The tables of one model, points, units and frame: their layouts, and the numbers of a step.
+class TableValues {
+ public:
+  /// `model` and `points` must outlive this object.
+  TableValues(const Model& model, const std::vector<Point>& points, const Units& units,
+              OutputFrame frame);
+
+  const TableLayout& layout(Table t) const { return layouts_[static_cast<std::size_t>(t)]; }
+
+  /// Writes the numbers of table t for the state after analyzeKinematics and computeDynamics
+  /// (`dynamics` the step's checkDynamics report) into out[0 .. layout(t).size()), row-major;
+  /// NaN where the layout has no value. Joint positions are in `units.angle` (theta) and lengths,
+  /// vectors in the base frame or the link's (`frame`). Allocates nothing.
+  void fill(Table t, const Data& data, const VectorX& q, const VectorX& qd, const VectorX& qdd,
+            const DynamicsReport& dynamics, double* out) const;
+
+ private:
+  void fillJoints(const VectorX& q, const VectorX& qd, const VectorX& qdd, double* out) const;
+  void fillPoints(const Data& data, double* out) const;
+  void fillLinks(const Data& data, double* out) const;
+  void fillReactions(const Data& data, double* out) const;
+  void fillSolver(const Data& data, const DynamicsReport& dynamics, double* out) const;
+
+  const Model& model_;
+  const std::vector<Point>& points_;
+  OutputFrame frame_;
+  double angle_factor_;  ///< from radians to units.angle
+  bool cylindrical_ = false;
+  std::array<TableLayout, kTableCount> layouts_;
+};
+
+}  // namespace mixedloop

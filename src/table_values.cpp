@@ -1,0 +1,201 @@
+// The numbers of the step tables (DESIGN.md section 4).
+
+#include <mixedloop/table_values.hpp>
+
+#include <limits>
+
+namespace mixedloop {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+TableLayout makeLayout(Table t, std::vector<std::string> labels, std::vector<std::string> numbers)
+{
+  TableLayout l;
+  l.table = t;
+  l.label_columns = std::move(labels);
+  l.number_columns = std::move(numbers);
+  l.integer_columns.assign(l.number_columns.size(), false);
+  return l;
+}
+
+void addRow(TableLayout& l, std::initializer_list<std::string> labels)
+{
+  l.labels.insert(l.labels.end(), labels);
+  l.present.insert(l.present.end(), l.number_columns.size(), true);
+}
+
+/// Writes x (rotated by R when `rotate`) at out[0..3).
+template <typename V> double* put3(double* out, const V& x)
+{
+  out[0] = x[0];
+  out[1] = x[1];
+  out[2] = x[2];
+  return out + 3;
+}
+
+}  // namespace
+
+const char* tableName(Table t)
+{
+  switch (t) {
+    case Table::Joints: return "joints";
+    case Table::Points: return "points";
+    case Table::Links: return "links";
+    case Table::Reactions: return "reactions";
+    case Table::Solver: return "solver";
+    case Table::Count: break;
+  }
+  return "?";
+}
+
+Table tableFromName(const std::string& name)
+{
+  for (std::size_t t = 0; t < kTableCount; ++t)
+    if (name == tableName(static_cast<Table>(t))) return static_cast<Table>(t);
+  throw InputError("unknown table '" + name +
+                   "' (expected joints, points, links, reactions or solver)");
+}
+
+TableValues::TableValues(const Model& model, const std::vector<Point>& points, const Units& units,
+                         OutputFrame frame)
+    : model_(model), points_(points), frame_(frame), angle_factor_(1.0 / units.toRadians())
+{
+  for (const auto& j : model.joints) cylindrical_ = cylindrical_ || j.type == JointType::Cylindrical;
+
+  TableLayout& joints = layouts_[static_cast<std::size_t>(Table::Joints)];
+  joints = makeLayout(Table::Joints, {"joint", "var"}, {"q", "qd", "qdd"});
+  for (const Variable& v : model.variables)
+    addRow(joints, {model.joints[static_cast<std::size_t>(v.joint)].name, toString(v.kind)});
+
+  TableLayout& pts = layouts_[static_cast<std::size_t>(Table::Points)];
+  pts = makeLayout(Table::Points, {"point", "link"},
+                   {"x", "y", "z", "vx", "vy", "vz", "ax", "ay", "az"});
+  for (const auto& p : points) addRow(pts, {p.name, model.links[static_cast<std::size_t>(p.link)].name});
+
+  TableLayout& links = layouts_[static_cast<std::size_t>(Table::Links)];
+  links = makeLayout(Table::Links, {"link"}, {"wx", "wy", "wz", "alpha_x", "alpha_y", "alpha_z"});
+  for (int l = 1; l < model.nlinks(); ++l) addRow(links, {model.links[static_cast<std::size_t>(l)].name});
+
+  TableLayout& reactions = layouts_[static_cast<std::size_t>(Table::Reactions)];
+  std::vector<std::string> rcols{"fx", "fy", "fz", "mx", "my", "mz", "effort"};
+  if (cylindrical_) rcols.push_back("effort_s");
+  reactions = makeLayout(Table::Reactions, {"joint"}, rcols);
+  for (const auto& j : model.joints) {
+    addRow(reactions, {j.name});
+    const std::size_t row = reactions.present.size() - rcols.size();
+    reactions.present[row + 6] = j.nq() > 0;
+    if (cylindrical_) reactions.present[row + 7] = j.type == JointType::Cylindrical;
+  }
+
+  TableLayout& solver = layouts_[static_cast<std::size_t>(Table::Solver)];
+  solver = makeLayout(Table::Solver, {"loop"},
+                      {"iterations", "residual", "sigma_min", "wrench_imbalance", "power_residual"});
+  solver.integer_columns[0] = true;
+  for (const auto& l : model.loops) addRow(solver, {l.name});
+  if (model.loops.empty()) {
+    // No loop: the step's dynamics checks still get a row, with the loop fields empty.
+    addRow(solver, {""});
+    solver.present[0] = solver.present[1] = solver.present[2] = false;
+  }
+}
+
+void TableValues::fill(Table t, const Data& data, const VectorX& q, const VectorX& qd,
+                       const VectorX& qdd, const DynamicsReport& dynamics, double* out) const
+{
+  switch (t) {
+    case Table::Joints: return fillJoints(q, qd, qdd, out);
+    case Table::Points: return fillPoints(data, out);
+    case Table::Links: return fillLinks(data, out);
+    case Table::Reactions: return fillReactions(data, out);
+    case Table::Solver: return fillSolver(data, dynamics, out);
+    case Table::Count: break;
+  }
+}
+
+void TableValues::fillJoints(const VectorX& q, const VectorX& qd, const VectorX& qdd, double* out) const
+{
+  for (int v = 0; v < model_.nv(); ++v) {
+    const bool angle = model_.variables[static_cast<std::size_t>(v)].kind == VariableKind::Theta;
+    *out++ = angle ? q[v] * angle_factor_ : q[v];
+    *out++ = qd[v];
+    *out++ = qdd[v];
+  }
+}
+
+void TableValues::fillPoints(const Data& data, double* out) const
+{
+  for (const Point& p : points_) {
+    const PointState ps = pointState(model_, data, p);
+    if (frame_ == OutputFrame::Link) {
+      const Transform& oMl = data.oMi[static_cast<std::size_t>(p.link)];
+      const Matrix3 lRo = oMl.linear().transpose();
+      out = put3(out, Vector3(lRo * (ps.position - oMl.translation())));
+      out = put3(out, Vector3(lRo * ps.velocity));
+      out = put3(out, Vector3(lRo * ps.acceleration));
+    } else {
+      out = put3(out, ps.position);
+      out = put3(out, ps.velocity);
+      out = put3(out, ps.acceleration);
+    }
+  }
+}
+
+void TableValues::fillLinks(const Data& data, double* out) const
+{
+  for (int l = 1; l < model_.nlinks(); ++l) {
+    const std::size_t li = static_cast<std::size_t>(l);
+    const Vector3 w = data.v[li].tail<3>();
+    const Vector3 alpha = data.a[li].tail<3>();
+    if (frame_ == OutputFrame::Link) {
+      const Matrix3 lRo = data.oMi[li].linear().transpose();
+      out = put3(out, Vector3(lRo * w));
+      out = put3(out, Vector3(lRo * alpha));
+    } else {
+      out = put3(out, w);
+      out = put3(out, alpha);
+    }
+  }
+}
+
+void TableValues::fillReactions(const Data& data, double* out) const
+{
+  for (int j = 0; j < model_.njoints(); ++j) {
+    const auto ji = static_cast<std::size_t>(j);
+    const auto& joint = model_.joints[ji];
+    const Vector6& r = data.reaction[ji];
+    if (frame_ == OutputFrame::Link) {
+      const Matrix3 cRo = data.oMi[static_cast<std::size_t>(joint.child)].linear().transpose();
+      out = put3(out, Vector3(cRo * r.head<3>()));
+      out = put3(out, Vector3(cRo * r.tail<3>()));
+    } else {
+      out = put3(out, r.head<3>());
+      out = put3(out, r.tail<3>());
+    }
+    // effort: the torque of a revolute or cylindrical joint, the force of a prismatic one.
+    const int primary = joint.var_theta >= 0 ? joint.var_theta : joint.var_s;
+    *out++ = primary >= 0 ? data.effort[primary] : kNaN;
+    if (cylindrical_) *out++ = joint.type == JointType::Cylindrical ? data.effort[joint.var_s] : kNaN;
+  }
+}
+
+void TableValues::fillSolver(const Data& data, const DynamicsReport& dynamics, double* out) const
+{
+  for (std::size_t l = 0; l < model_.loops.size(); ++l) {
+    const auto& r = data.loops[l];
+    *out++ = r.iterations;
+    *out++ = r.residual;
+    *out++ = r.sigma_min;
+    *out++ = dynamics.wrench_imbalance;
+    *out++ = dynamics.power_residual;
+  }
+  if (model_.loops.empty()) {
+    *out++ = kNaN;
+    *out++ = kNaN;
+    *out++ = kNaN;
+    *out++ = dynamics.wrench_imbalance;
+    *out++ = dynamics.power_residual;
+  }
+}
+
+}  // namespace mixedloop
