@@ -428,10 +428,15 @@ template <typename S, typename VecQ>
 }
 
 /// Makes the next solveLoopClosure start from the unknown entries of q (new estimates, or a jump
-/// to another configuration) instead of continuing from the last solution.
+/// to another configuration) instead of continuing from the last solution. Nothing of the steps
+/// before is kept (the dead-point measure's start vectors included): the next step gives the
+/// numbers a new Data gives.
 template <typename S> void resetWarmStart(DataTpl<S>& data)
 {
-  for (auto& g : data.groups) g.warm = false;
+  for (auto& g : data.groups) {
+    g.warm = false;
+    g.V.setIdentity();
+  }
 }
 
 /// Solves the unknown loop velocities: J_u qd_u = -J_d qd_d. Needs a successful solveLoopClosure
