@@ -2,6 +2,8 @@
 //
 //   mlrobot run CONFIG [-o DIR]   run every step and write the step tables
 //   mlrobot check CONFIG          validate, print the topology and the mobility
+//   mlrobot sweep CONFIG --set PATH=VALUES... [--zip] [-j N] [-o DIR]
+//                                 run variants on every core, write DIR/sweep.csv
 //
 // Exit codes: 0 success; 2 usage; 3 invalid input (file, schema, topology, mobility);
 // 4 numerical failure (dead point, no convergence); 1 internal error.
@@ -9,17 +11,65 @@
 
 #include <mixedloop/io.hpp>
 #include <mixedloop/mixedloop.hpp>
+#include <mixedloop/sweep.hpp>
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <new>
 #include <string>
+#include <vector>
 
 namespace {
 enum ExitCode { Success = 0, Internal = 1, Usage = 2, InvalidInput = 3, Numerical = 4 };
+
+/// "PATH=v1,v2,..." or "PATH=first:last:count" (count values evenly spaced, both ends included).
+mixedloop::SweepParameter parseSetOption(const std::string& text)
+{
+  const std::size_t eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw CLI::ValidationError("--set", "'" + text + "': expected PATH=v1,v2,... or PATH=first:last:count");
+  mixedloop::SweepParameter p;
+  p.path = text.substr(0, eq);
+  const std::string values = text.substr(eq + 1);
+  auto number = [&](const std::string& s) {
+    std::size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(s, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != s.size() || !std::isfinite(x))
+      throw CLI::ValidationError("--set", "'" + text + "': '" + s + "' is not a finite number");
+    return x;
+  };
+  if (values.find(':') != std::string::npos) {
+    const std::size_t a = values.find(':'), b = values.find(':', a + 1);
+    if (b == std::string::npos || values.find(':', b + 1) != std::string::npos)
+      throw CLI::ValidationError("--set", "'" + text + "': a range is first:last:count");
+    const double first = number(values.substr(0, a)), last = number(values.substr(a + 1, b - a - 1));
+    const double count = number(values.substr(b + 1));
+    if (!(count >= 1 && count <= 1e8 && count == std::floor(count)))
+      throw CLI::ValidationError("--set", "'" + text + "': the count must be a whole number from 1 to 1e8");
+    const auto n = static_cast<std::size_t>(count);
+    for (std::size_t i = 0; i < n; ++i)
+      p.values.push_back(n == 1 ? first : first + (last - first) * static_cast<double>(i) / static_cast<double>(n - 1));
+    return p;
+  }
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = values.find(',', start);
+    p.values.push_back(number(values.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return p;
 }
+}  // namespace
 
 int main(int argc, char** argv)
 {
@@ -37,8 +87,48 @@ int main(int argc, char** argv)
   CLI::App* check = app.add_subcommand("check", "Validate a configuration and print its topology");
   check->add_option("CONFIG", config_path, "Run configuration (JSON, \"mlrobot\": 1)")->required();
 
+  std::vector<std::string> sets;
+  bool zip = false;
+  int threads = 0;
+  CLI::App* sweep = app.add_subcommand(
+      "sweep", "Run variants of a configuration on every core and write a summary table (sweep.csv)");
+  sweep->add_option("CONFIG", config_path, "Run configuration (JSON, \"mlrobot\": 1)")->required();
+  sweep->add_option("--set", sets,
+                    "A swept number: PATH=v1,v2,... or PATH=first:last:count, PATH the key path of a "
+                    "number in the configuration (e.g. 'loads[0].force[1]=-10:10:21')")
+      ->required();
+  sweep->add_flag("--zip", zip, "Variant i takes value i of every --set (default: every combination)");
+  sweep->add_option("-j,--threads", threads, "Threads (default: every core)")->check(CLI::NonNegativeNumber);
+  sweep->add_option("-o,--output", output_dir,
+                    "Output directory for sweep.csv (default: output.directory of the configuration)");
+
   try {
     app.parse(argc, argv);
+    if (sweep->parsed()) {
+      mixedloop::SweepSpec spec;
+      for (const auto& s : sets) spec.parameters.push_back(parseSetOption(s));
+      spec.combination = zip ? mixedloop::SweepCombination::Zip : mixedloop::SweepCombination::Grid;
+      spec.threads = threads;
+      spec.keep = {mixedloop::Table::Reactions, mixedloop::Table::Solver};
+      const mixedloop::RunConfig config = mixedloop::loadRunConfig(config_path);
+      const mixedloop::SweepResult result = mixedloop::runSweep(config_path, spec);
+      const std::string dir = output_dir.empty() ? config.output_directory : output_dir;
+      std::error_code ec;
+      std::filesystem::create_directories(dir, ec);
+      if (ec || !std::filesystem::is_directory(dir))
+        throw mixedloop::InputError(dir + ": cannot create the output directory" + (ec ? ": " + ec.message() : std::string()));
+      const std::string table = (std::filesystem::path(dir) / "sweep.csv").string();
+      mixedloop::writeSweepSummary(result, config, table);
+      int failed = 0;
+      for (const auto& o : result.outcomes) {
+        if (o.ok()) continue;
+        if (++failed <= 3) std::cerr << "mlrobot: error: " << o.message << "\n";
+      }
+      if (failed > 3) std::cerr << "mlrobot: error: ... and " << (failed - 3) << " more (see " << table << ")\n";
+      std::cout << "mlrobot: " << result.variants() << " variants (" << (result.variants() - failed)
+                << " complete, " << failed << " failed) written to " << table << "\n";
+      return failed == 0 ? Success : Numerical;
+    }
     const mixedloop::RunConfig config = mixedloop::loadRunConfig(config_path);
     if (check->parsed()) {
       std::cout << mixedloop::describeTopology(config);

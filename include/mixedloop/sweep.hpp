@@ -76,4 +76,14 @@ SweepResult runSweep(const std::string& config_path, const SweepSpec& spec);
 SweepResult runSweep(const std::string& json_text, const std::string& path,
                      const std::string& base_dir, const SweepSpec& spec);
 
+/// The summary of a sweep, one row per variant (`mlrobot sweep`'s sweep.csv):
+/// `variant`, one column per parameter (its key path), `status` (ok, numerical, invalid input,
+/// internal), `steps` (complete), `failed_step` (empty if none), `peak_effort:J` for each driven
+/// variable (the largest |effort| over the complete steps; `J.s` for the s of a cylindrical joint),
+/// `sigma_min` (the smallest over the loops and steps) and `residual_max`, and `message`. `base`
+/// is the configuration swept (it names the driven variables). The reactions and solver tables
+/// must have been kept. Written into a temporary file beside `path` and renamed into place;
+/// throws InputError naming the file if it cannot be written.
+void writeSweepSummary(const SweepResult& result, const RunConfig& base, const std::string& path);
+
 }  // namespace mixedloop
