@@ -218,12 +218,16 @@ struct Sweep {
   TableValues values;
   SweepResult& out;
   bool model_params = false;  ///< some fast parameter changes the Model (gravity, mass)
+  long long first_variant = 0;
   std::atomic<std::size_t> next{0};
 
   Sweep(const RunConfig& b, const json& d, SweepResult& o)
       : base(b), doc(d), values(b.model, b.points, b.units, b.output_frame), out(o) {}
 
   double value(std::size_t v, std::size_t p) const { return out.parameter_values[v * params.size() + p]; }
+
+  /// The variant's number in messages (SweepSpec::first_variant onwards).
+  std::string variantNumber(std::size_t v) const { return std::to_string(first_variant + static_cast<long long>(v)); }
 
   /// The variant read again from the edited configuration (a parameter changes the mechanism, or
   /// a value the fast path would not check).
@@ -283,12 +287,12 @@ struct Sweep {
         } else {
           o = runFromFile(v);
         }
-        if (!o.ok()) o.message = path + ": variant " + std::to_string(v) + ": " + o.message;
+        if (!o.ok()) o.message = path + ": variant " + variantNumber(v) + ": " + o.message;
       } catch (const InputError& e) {
-        o = VariantOutcome{VariantOutcome::Kind::InvalidInput, 0, 0, "variant " + std::to_string(v) + ": " + e.what()};
+        o = VariantOutcome{VariantOutcome::Kind::InvalidInput, 0, 0, "variant " + variantNumber(v) + ": " + e.what()};
       } catch (const std::exception& e) {
         o = VariantOutcome{VariantOutcome::Kind::Internal, 0, 0,
-                           path + ": variant " + std::to_string(v) + ": internal error: " + e.what()};
+                           path + ": variant " + variantNumber(v) + ": internal error: " + e.what()};
       }
     }
   }
@@ -346,6 +350,8 @@ SweepResult runSweep(const std::string& json_text, const std::string& path,
   Sweep sweep(base, doc, out);
   sweep.path = path;
   sweep.base_dir = base_dir;
+  if (spec.first_variant < 0) throw InputError(path + ": sweep: first_variant must be >= 0");
+  sweep.first_variant = spec.first_variant;
   for (const auto& p : spec.parameters) {
     Resolved r;
     r.steps = splitPath(p.path);

@@ -35,6 +35,9 @@ struct SweepSpec {
   SweepCombination combination = SweepCombination::Grid;
   int threads = 0;           ///< 0: every core (std::thread::hardware_concurrency)
   std::vector<Table> keep;   ///< the tables kept (all when empty)
+  /// The number of the first variant in the outcomes' messages: a part of a larger sweep run
+  /// elsewhere (a Dask task) names its variants as the whole sweep does. Must be >= 0.
+  long long first_variant = 0;
 };
 
 /// How one variant ended.

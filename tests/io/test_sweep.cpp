@@ -264,6 +264,19 @@ TEST_CASE("failing variants are reported and do not stop the others")
     CHECK_FALSE(s.outcomes[1].ok());
     CHECK(s.outcomes[1].message.find("variant 1:") != std::string::npos);
   }
+  SECTION("a part of a larger sweep names its variants as the whole sweep does")
+  {
+    const std::string path = sourcePath("data/invalid/dead_point_step3.json");
+    SweepSpec spec;
+    spec.parameters = {{"motion.driven[0].increment", {0.1, 0.25}}};
+    spec.first_variant = 1000;
+    const SweepResult s = runSweep(path, spec);
+    CHECK(s.outcomes[0].ok());
+    CHECK(s.outcomes[1].message.find(path + ": variant 1001: step 3: loop") == 0);
+    SweepSpec bad = spec;
+    bad.parameters = {{"links[1].mass", {-1.0}}};
+    CHECK(runSweep(kFourBar, "bad.json", "", bad).outcomes[0].message.find("variant 1000: bad.json: links[1]") == 0);
+  }
 }
 
 TEST_CASE("sweep specifications that cannot run are refused with the parameter named")
@@ -285,4 +298,7 @@ TEST_CASE("sweep specifications that cannot run are refused with the parameter n
   refused({{{"loads[0", {1.0}}}}, "not a key path");
   SweepSpec zip{{{"links[0].mass", {1.0, 2.0}}, {"links[1].mass", {1.0}}}, SweepCombination::Zip};
   refused(zip, "zip takes the same number of each");
+  SweepSpec negative{{{"links[0].mass", {1.0}}}};
+  negative.first_variant = -1;
+  refused(negative, "first_variant must be >= 0");
 }
