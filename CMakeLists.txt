@@ -75,6 +75,15 @@ if(MIXEDLOOP_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists
   add_subdirectory(bench)
 endif()
 
+# The Python package's extension module (pip install . sets this; see pyproject.toml).
+option(MIXEDLOOP_BUILD_PYTHON "Build the Python extension module mixedloop._core (nanobind)" OFF)
+if(MIXEDLOOP_BUILD_PYTHON)
+  if(NOT MIXEDLOOP_BUILD_IO)
+    message(FATAL_ERROR "MIXEDLOOP_BUILD_PYTHON needs MIXEDLOOP_BUILD_IO")
+  endif()
+  add_subdirectory(python)
+endif()
+
 if(MIXEDLOOP_INSTALL)
   include(CMakePackageConfigHelpers)
   install(TARGETS mixedloop_core EXPORT mixedloopCoreTargets)
