@@ -14,6 +14,8 @@ packages=(
   liborocos-kdl-dev      # tests only: independent Newton-Euler reference
   libbenchmark-dev       # benchmarks
   valgrind               # benchmarks: instruction counts
+  python3-venv           # the Python package's virtual environment (scripts/test.sh)
+  python3-dev            # the Python package: headers of its extension module
 )
 missing=()
 for p in "${packages[@]}"; do
