@@ -23,7 +23,7 @@ venv=${VENV:-.venv}
 if [ ! -x "$venv/bin/python" ]; then
   "${PYTHON:-python3}" -m venv "$venv"
 fi
-"$venv/bin/python" -m pip install -q "nanobind>=2.0" "scikit-build-core>=0.10"
+"$venv/bin/python" -m pip install -q "nanobind>=2.0" "scikit-build-core>=0.10" "numpy>=1.21"
 "$venv/bin/python" -m pip install -q --no-build-isolation ".[test]"
 case $build in /*) mlrobot=$build/mlrobot ;; *) mlrobot=$PWD/$build/mlrobot ;; esac
 MLROBOT="$mlrobot" "$venv/bin/python" -m pytest tests/python -q
