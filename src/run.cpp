@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -112,6 +113,19 @@ std::string failureText(const Model& model, const Actuation& task, const SolverS
   return s.str();
 }
 
+/// "step 7: stopped by signal 15 (Terminated) before the step" for the value of a stop flag.
+std::string stopText(int value, int step)
+{
+  std::string s = "step " + std::to_string(step) + ": stopped ";
+  if (value > 0 && value < 65) {
+    const char* name = ::strsignal(value);
+    s += "by signal " + std::to_string(value) + (name ? std::string(" (") + name + ")" : std::string());
+  } else {
+    s += "on request (stop flag " + std::to_string(value) + ")";
+  }
+  return s + " before the step";
+}
+
 }  // namespace
 
 namespace detail {
@@ -156,7 +170,7 @@ std::string mobilityMessage(const RunParts& run, const MobilityReport& r)
 }
 
 RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, VectorX& qdd,
-                    StepSink& sink)
+                    StepSink& sink, const std::atomic<int>* stop)
 {
   const Model& model = run.model;
   const Actuation& task = run.task;
@@ -165,11 +179,28 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
   outcome.mobility = startMobility(run, data, q, qd, qdd);
   if (!outcome.mobility)
     throw InputError(config.path + ": " + mobilityText(model, task, outcome.mobility));
+  if (stop && stop->load(std::memory_order_relaxed) != 0) {  // nothing begun, nothing written
+    outcome.stop_signal = stop->load(std::memory_order_relaxed);
+    outcome.failed_step = 1;
+    outcome.message = stopText(outcome.stop_signal, 1) + "; nothing was written";
+    return outcome;
+  }
   sink.begin();
   // Step 1 from the estimates, as the mobility check's closure did.
   resetWarmStart(data);
   q = config.q_start;
   for (int step = 1; step <= config.steps; ++step) {
+    if (stop) {
+      const int s = stop->load(std::memory_order_relaxed);
+      if (s != 0) {
+        outcome.stop_signal = s;
+        outcome.failed_step = step;
+        outcome.message = stopText(s, step) + (step > 1 ? "; steps 1-" + std::to_string(step - 1) +
+                                                              " are complete in the tables"
+                                                        : std::string("; no step is complete"));
+        break;
+      }
+    }
     setDrivenState(run.motion, step, q, qd, qdd);
     const LoopClosureResult res = analyzeKinematics(model, task, data, q, qd, qdd, config.solver);
     if (!res) {
@@ -194,14 +225,24 @@ namespace {
 class CsvSink : public detail::StepSink {
  public:
   CsvSink(const RunConfig& c, const std::string& dir)
-      : tables_(c.model, c.points, c.units, c.output_frame), dir_(dir) {}
+      : tables_(c.model, c.points, c.units, c.output_frame), dir_(dir)
+  {
+    tables_.setSource(c.path);
+  }
   void begin() override { tables_.open(dir_); }
   void write(int step, const Data& data, const VectorX& q, const VectorX& qd, const VectorX& qdd,
              const DynamicsReport& dynamics) override
   {
     tables_.writeStep(step, data, q, qd, qdd, dynamics);
   }
-  void close() { tables_.close(); }
+  /// Ends the transaction: complete, or stopped at the outcome's step and why.
+  void end(const RunOutcome& outcome)
+  {
+    if (outcome.ok())
+      tables_.close();
+    else
+      tables_.stop(outcome.failed_step, outcome.message);
+  }
 
  private:
   StepTables tables_;
@@ -254,15 +295,16 @@ MobilityReport checkStartMobility(const RunConfig& config, std::string* message)
   return r;
 }
 
-RunOutcome runAnalysis(const RunConfig& config, const std::string& output_directory)
+RunOutcome runAnalysis(const RunConfig& config, const std::string& output_directory,
+                       const std::atomic<int>* stop)
 {
   detail::checkRunConfig(config);
   Data data(config.model, config.actuation);
   const int nv = config.model.nv();
   VectorX q(nv), qd(nv), qdd(nv);
   CsvSink sink(config, output_directory);
-  const RunOutcome outcome = detail::runSteps(detail::RunParts(config), data, q, qd, qdd, sink);
-  sink.close();
+  const RunOutcome outcome = detail::runSteps(detail::RunParts(config), data, q, qd, qdd, sink, stop);
+  sink.end(outcome);
   return outcome;
 }
 

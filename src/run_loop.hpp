@@ -4,6 +4,7 @@
 
 #include <mixedloop/io.hpp>
 
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -45,9 +46,11 @@ std::string mobilityMessage(const RunParts& run, const MobilityReport& r);
 
 /// Runs every step of `run` on `data` (made for run.model and run.task, any warm start) into
 /// `sink`. A mobility failure throws InputError ("FILE: loop ... is under-determined ...");
-/// a numerical failure stops the loop and is reported in the outcome.
+/// a numerical failure stops the loop and is reported in the outcome. `stop` (if given) is read
+/// before each step: non-zero stops the loop there (outcome.stop_signal); already set before the
+/// first step, the sink is not begun.
 RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, VectorX& qdd,
-                    StepSink& sink);
+                    StepSink& sink, const std::atomic<int>* stop = nullptr);
 
 }  // namespace detail
 }  // namespace mixedloop

@@ -2,13 +2,18 @@
 
 #include <mixedloop/errors.hpp>
 #include <mixedloop/tables.hpp>
+#include <mixedloop/version.hpp>
+
+#include "output_files.hpp"
 
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
+#include <cstdio>
 #include <cstring>
-#include <filesystem>
-#include <system_error>
+#include <exception>
+
+#include <unistd.h>
 
 namespace mixedloop {
 
@@ -104,8 +109,9 @@ StepTables::StepTables(const Model& model, const std::vector<Point>& points, con
     : values_(model, points, units, frame),
       row_labels_(kTableCount),
       buffers_(kTableCount),
-      files_(kTableCount),
-      paths_(kTableCount)
+      fds_(kTableCount, -1),
+      temporaries_(kTableCount),
+      committed_bytes_(kTableCount, 0)
 {
   std::size_t numbers = 0;
   for (std::size_t t = 0; t < kTableCount; ++t) {
@@ -128,34 +134,45 @@ StepTables::StepTables(const Model& model, const std::vector<Point>& points, con
 
 StepTables::~StepTables()
 {
+  if (!open_) return;
   try {
-    close();
-  } catch (const InputError&) {
-    // A destructor cannot report it; close() called by the owner does.
+    stop(last_step_ + 1, "the run ended without closing its tables (an exception or an early return)");
+  } catch (const std::exception&) {
+    // A destructor cannot report it; close() or stop() called by the owner does.
   }
 }
 
 void StepTables::open(const std::string& directory)
 {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::create_directories(directory, ec);
-  if (ec || !fs::is_directory(directory))
-    throw InputError(directory + ": cannot create the output directory" +
-                     (ec ? ": " + ec.message() : std::string()));
-  for (std::size_t t = 0; t < files_.size(); ++t) {
-    paths_[t] = (fs::path(directory) / fileName(static_cast<Table>(t))).string();
-    files_[t].reset(std::fopen(paths_[t].c_str(), "wb"));
-    if (!files_[t]) throw InputError(paths_[t] + ": cannot write: " + std::strerror(errno));
-    std::setvbuf(files_[t].get(), nullptr, _IONBF, 0);  // the blocks are buffered here
-    const TableLayout& l = values_.layout(static_cast<Table>(t));
-    std::string h = "step";
-    for (const auto& c : l.label_columns) h += "," + c;
-    for (const auto& c : l.number_columns) h += "," + c;
-    h += "\n";
-    if (std::fputs(h.c_str(), files_[t].get()) < 0 || std::fflush(files_[t].get()) != 0)
-      throw InputError(paths_[t] + ": cannot write");
+  if (open_) stop(last_step_ + 1, "the tables were opened again");
+  std::vector<std::string> names;
+  for (std::size_t t = 0; t < kTableCount; ++t) names.push_back(fileName(static_cast<Table>(t)));
+  names.push_back(manifestName());
+  dir_ = std::make_unique<detail::OutputDirectory>(directory);  // InputError if it cannot be made
+  try {
+    dir_->lock();
+    dir_->removeTemporaries(names, true);  // under the lock, any is a killed run's
+    for (const auto& n : names) dir_->checkReplaceable(n);
+    for (std::size_t t = 0; t < kTableCount; ++t) {
+      fds_[t] = dir_->createTemporary(names[t], temporaries_[t]);
+      const TableLayout& l = values_.layout(static_cast<Table>(t));
+      std::string h = "step";
+      for (const auto& c : l.label_columns) h += "," + c;
+      for (const auto& c : l.number_columns) h += "," + c;
+      h += "\n";
+      if (const int e = detail::writeAll(fds_[t], h.data(), h.size()))
+        detail::throwOutputError(dir_->pathOf(names[t]), "cannot write", e);
+      committed_bytes_[t] = static_cast<long long>(h.size());
+      buffers_[t].clear();
+    }
+  } catch (...) {
+    discard();
+    dir_.reset();  // releases the lock
+    throw;
   }
+  steps_committed_ = steps_buffered_ = 0;
+  last_step_ = 0;
+  open_ = true;
 }
 
 void StepTables::writeStep(int step, const Data& data, const VectorX& q, const VectorX& qd,
@@ -169,37 +186,189 @@ void StepTables::writeStep(int step, const Data& data, const VectorX& q, const V
     values_.fill(static_cast<Table>(t), data, q, qd, qdd, dynamics, numbers_.data());
     format(t);
   }
-  // The step is complete: the buffers hold whole steps only. A table's buffer goes to its file
-  // once it holds a block, so a failed step or an exception leaves the steps before it and nothing
-  // half (close() writes the rest).
-  for (std::size_t t = 0; t < files_.size(); ++t)
-    if (buffers_[t].size() >= kBlockBytes) flush(t);
+  // The step is complete: the buffers hold whole steps only. Once one of them holds a block, all
+  // go to their files, so that every file ends on the same step; a failed step or an exception
+  // leaves the steps before it and nothing half.
+  ++steps_buffered_;
+  last_step_ = step;
+  for (std::size_t t = 0; t < kTableCount; ++t)
+    if (buffers_[t].size() >= kBlockBytes) {
+      flushAll(step);
+      break;
+    }
 }
 
-void StepTables::flush(std::size_t t)
+void StepTables::flushAll(int step)
 {
-  std::FILE* f = files_[t].get();
-  Buffer& b = buffers_[t];
-  if (f && b.size() > 0 && std::fwrite(b.data(), 1, b.size(), f) != b.size()) {
-    b.clear();
-    throw InputError(paths_[t] + ": cannot write");
+  if (!open_) {  // tables never opened: nothing to write to
+    for (auto& b : buffers_) b.clear();
+    return;
   }
-  b.clear();
+  for (std::size_t t = 0; t < kTableCount; ++t) {
+    const Buffer& b = buffers_[t];
+    if (b.size() == 0) continue;
+    if (const int e = detail::writeAll(fds_[t], b.data(), b.size())) fail(t, e, step);
+  }
+  for (std::size_t t = 0; t < kTableCount; ++t) {
+    committed_bytes_[t] += static_cast<long long>(buffers_[t].size());
+    buffers_[t].clear();
+  }
+  steps_committed_ = steps_buffered_;
+}
+
+void StepTables::fail(std::size_t t, int error, int step)
+{
+  const std::string table = dir_->pathOf(fileName(static_cast<Table>(t)));
+  const std::string manifest = dir_->pathOf(manifestName());
+  const std::string what = table + ": cannot write: " + std::strerror(error);
+  // Back to the last step every file holds: what a failed write left of a block goes, and so do
+  // the steps that the other tables received in the same round.
+  for (auto& b : buffers_) b.clear();
+  steps_buffered_ = steps_committed_;
+  for (std::size_t u = 0; u < kTableCount; ++u) {
+    if (::ftruncate(fds_[u], static_cast<off_t>(committed_bytes_[u])) == 0) continue;
+    const int e = errno;
+    const std::string name = dir_->pathOf(fileName(static_cast<Table>(u)));
+    discard();
+    dir_.reset();
+    open_ = false;
+    throw OutputError(what + " (at step " + std::to_string(step) + "), and " + name +
+                          " could not be cut back to its complete steps: " + std::strerror(e) +
+                          "; nothing was put in place (the previous tables, if any, are unchanged)",
+                      error);
+  }
+  const std::string kept = steps_committed_ > 0
+                               ? "steps 1-" + std::to_string(steps_committed_) + " are complete in the tables"
+                               : std::string("no step is complete in the tables");
+  const std::string why = what + " (at step " + std::to_string(step) + ")";
+  const std::string problems = finish(false, step, why);
+  throw OutputError(why + "; the tables were cut back to the last step they all hold: " + kept + " (" +
+                        manifest + ": stopped)" + problems,
+                    error);
+}
+
+namespace {
+
+/// A JSON string literal of `s` (quotes, backslashes and control characters escaped).
+std::string jsonString(const std::string& s)
+{
+  std::string out = "\"";
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (c < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+std::string StepTables::finish(bool complete, int stopped_step, const std::string& why)
+{
+  std::string problems;
+  int first_error = 0;
+  auto problem = [&](const std::string& text, int e) {
+    problems += "; " + text + ": " + std::strerror(e);
+    if (first_error == 0) first_error = e;
+  };
+  // The manifest, written before anything is renamed and renamed last.
+  std::string m = "{\n  \"mlrobot_version\": " + jsonString(MIXEDLOOP_VERSION_STRING) + ",\n";
+  m += "  \"status\": " + jsonString(complete ? "complete" : "stopped") + ",\n";
+  m += "  \"steps_complete\": " + std::to_string(steps_committed_) + ",\n";
+  m += "  \"stopped_at_step\": " + (complete ? std::string("null") : std::to_string(stopped_step)) + ",\n";
+  m += "  \"why\": " + (complete ? std::string("null") : jsonString(why)) + ",\n";
+  if (!source_.empty()) m += "  \"config\": " + jsonString(source_) + ",\n";
+  m += "  \"tables\": [";
+  for (std::size_t t = 0; t < kTableCount; ++t)
+    m += std::string(t ? ",\n" : "\n") + "    {\"file\": " + jsonString(fileName(static_cast<Table>(t))) +
+         ", \"bytes\": " + std::to_string(committed_bytes_[t]) + "}";
+  m += "\n  ]\n}\n";
+  std::string manifest_temporary;
+  bool manifest_ready = false;
+  try {
+    const int fd = dir_->createTemporary(manifestName(), manifest_temporary);
+    const int e = detail::writeAll(fd, m.data(), m.size());
+    if (::close(fd) == 0 && e == 0)
+      manifest_ready = true;
+    else
+      problem(dir_->pathOf(manifestName()) + ": cannot write", e ? e : errno);
+  } catch (const OutputError& e) {
+    problems += std::string("; ") + e.what();
+    if (first_error == 0) first_error = e.error();
+  }
+  if (!manifest_ready && !manifest_temporary.empty()) dir_->remove(manifest_temporary);
+  bool all_tables = true;
+  for (std::size_t t = 0; t < kTableCount; ++t) {
+    if (fds_[t] < 0) continue;
+    if (::close(fds_[t]) != 0) {
+      problem(dir_->pathOf(fileName(static_cast<Table>(t))) + ": cannot write", errno);
+      all_tables = false;
+    }
+    fds_[t] = -1;
+  }
+  // A manifest must not describe tables of two runs: the old one goes before the first rename,
+  // the new one comes after the last.
+  const int removed = dir_->remove(manifestName());
+  if (removed != 0 && removed != ENOENT) problem(dir_->pathOf(manifestName()) + ": cannot replace", removed);
+  for (std::size_t t = 0; t < kTableCount; ++t) {
+    const std::string name = fileName(static_cast<Table>(t));
+    if (const int e = dir_->renameInto(temporaries_[t], name)) {
+      problem(dir_->pathOf(name) + ": cannot put " + temporaries_[t] + " in its place", e);
+      dir_->remove(temporaries_[t]);
+      all_tables = false;
+    }
+    temporaries_[t].clear();
+  }
+  if (manifest_ready) {
+    if (!all_tables)
+      dir_->remove(manifest_temporary);
+    else if (const int e = dir_->renameInto(manifest_temporary, manifestName())) {
+      problem(dir_->pathOf(manifestName()) + ": cannot put " + manifest_temporary + " in its place", e);
+      dir_->remove(manifest_temporary);
+    }
+  }
+  dir_.reset();  // releases the lock
+  open_ = false;
+  finish_error_ = first_error;
+  return problems;
+}
+
+void StepTables::discard()
+{
+  for (std::size_t t = 0; t < kTableCount; ++t) {
+    if (fds_[t] >= 0) ::close(fds_[t]);
+    fds_[t] = -1;
+    if (dir_ && !temporaries_[t].empty()) dir_->remove(temporaries_[t]);
+    temporaries_[t].clear();
+  }
 }
 
 void StepTables::close()
 {
-  std::string failed;
-  for (std::size_t t = 0; t < files_.size(); ++t) {
-    if (!files_[t]) continue;
-    try {
-      flush(t);
-    } catch (const InputError&) {
-      failed = paths_[t];
-    }
-    if (std::fclose(files_[t].release()) != 0 && failed.empty()) failed = paths_[t];
-  }
-  if (!failed.empty()) throw InputError(failed + ": cannot write");
+  if (!open_) return;
+  flushAll(last_step_);  // a failure ends the run as stopped and throws
+  const std::string where = dir_->path();
+  const std::string problems = finish(true, 0, std::string());
+  if (!problems.empty())
+    throw OutputError(where + ": the tables could not all be put in place" + problems, finish_error_);
+}
+
+void StepTables::stop(int step, const std::string& why)
+{
+  if (!open_) return;
+  flushAll(step);
+  const std::string where = dir_->path();
+  const std::string problems = finish(false, step, why);
+  if (!problems.empty())
+    throw OutputError(where + ": the tables could not all be put in place" + problems, finish_error_);
 }
 
 std::size_t StepTables::capacity() const

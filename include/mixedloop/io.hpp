@@ -6,11 +6,26 @@
 
 #include <mixedloop/mixedloop.hpp>
 
+#include <atomic>
 #include <iosfwd>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace mixedloop {
+
+/// Output that could not be written: a full disk, a file-size limit, a permission, a table name
+/// taken by a directory, an output directory in use by another run. The message names the file
+/// and gives the system's reason ("out/points.csv: cannot write: No space left on device ...");
+/// `error()` is the errno (0 where there is none). `mlrobot` exits 5.
+class OutputError : public std::runtime_error {
+ public:
+  explicit OutputError(const std::string& what, int error = 0) : std::runtime_error(what), error_(error) {}
+  int error() const noexcept { return error_; }
+
+ private:
+  int error_;
+};
 
 enum class AngleUnit { Radian, Degree };
 enum class OutputFrame { Base, Link };
@@ -71,14 +86,30 @@ struct RunOutcome {
   int failed_step = 0;            ///< the step that failed (0 if none)
   MobilityReport mobility;        ///< the check on step 1
   std::string message;            ///< what went wrong, naming the step and the loop
-  bool ok() const { return failure.status == SolveStatus::Ok && mobility.kind == MobilityReport::Kind::Ok; }
+  /// Non-zero if the run was stopped between two steps by the stop flag (its value: the CLI's
+  /// SIGINT / SIGTERM handlers store the signal number); failed_step is then the step not run.
+  int stop_signal = 0;
+  bool ok() const
+  {
+    return failure.status == SolveStatus::Ok && mobility.kind == MobilityReport::Kind::Ok && stop_signal == 0;
+  }
 };
 
-/// Runs every step and writes the step tables into `output_directory` (created if missing).
+/// Runs every step and writes the step tables into `output_directory` (created if missing) as a
+/// transaction (StepTables, tables.hpp): the tables are written to temporaries, every table holds
+/// the same steps, and they replace the files of the final names at the end, beside `run.json`
+/// (status "complete" or "stopped", the steps, why, the version); a second run into the same
+/// directory is refused while this one holds its lock.
 /// Throws std::invalid_argument for a configuration whose parts do not fit together (a hand-made
 /// RunConfig: sizes, a task of another model, names out of range).
-/// A mobility failure throws InputError (invalid input); a numerical failure stops the run, keeps
-/// the complete steps before it and is reported in the outcome.
-RunOutcome runAnalysis(const RunConfig& config, const std::string& output_directory);
+/// A mobility failure throws InputError (invalid input) before anything is written; a numerical
+/// failure stops the run, keeps the complete steps before it and is reported in the outcome.
+/// `stop`, if given, is read between steps (a relaxed load, async-signal-safe to set): non-zero
+/// stops the run before the next step as a numerical failure does, with `stop_signal` set to its
+/// value; set before the tables are opened, nothing is written. An output that cannot be written
+/// throws OutputError once the tables have been cut back to the last step they all hold and put
+/// in place as "stopped".
+RunOutcome runAnalysis(const RunConfig& config, const std::string& output_directory,
+                       const std::atomic<int>* stop = nullptr);
 
 }  // namespace mixedloop

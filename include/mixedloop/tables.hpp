@@ -1,8 +1,11 @@
 #pragma once
 // The step tables of DESIGN.md section 4 (CSV, one row per step and entity, numbers in shortest
 // round-trip form). The rows of a step are formatted into buffers sized up front (they grow only by
-// doubling); the buffers hold whole steps and go to their files in blocks, so that a run that
-// stops keeps the complete steps before it and nothing half.
+// doubling); the buffers hold whole steps and go to their files in blocks, all tables together, so
+// that every file holds the same complete steps. The tables are written as a transaction: into
+// temporaries, renamed over the final names at the end beside a manifest (run.json) that says
+// whether the run is complete or stopped, so that a run that stops keeps the complete steps before
+// it and nothing half, and a killed run leaves the previous results.
 
 #include <mixedloop/io.hpp>
 #include <mixedloop/table_values.hpp>
@@ -14,6 +17,10 @@
 #include <vector>
 
 namespace mixedloop {
+
+namespace detail {
+class OutputDirectory;
+}
 
 /// Writes the shortest decimal form of x that reads back to the same double (std::to_chars, no
 /// locale) into [first, last); returns the end of what was written (`first` if it does not fit;
@@ -56,24 +63,48 @@ class StepTables {
   StepTables(const StepTables&) = delete;
   StepTables& operator=(const StepTables&) = delete;
 
-  /// Creates `directory` (and its parents) if missing, truncates or creates every table and writes
-  /// its header row. Throws InputError naming the directory or file that cannot be written.
+  /// Begins the transaction in `directory`, created (with its parents) if missing (InputError if
+  /// it cannot be): takes the lock `.mlrobot.lock` there (OutputError if another run holds it),
+  /// removes the temporaries a killed run left, refuses a table or manifest name taken by anything
+  /// but a regular file or a symlink, and creates each table's temporary `.NAME.tmp-PID`
+  /// exclusively, never through a symlink, with its header row. The files of the final names are
+  /// not touched until close() or stop(). Throws OutputError (naming the file, with the system's
+  /// reason) if anything cannot be written; nothing is left but the lock file then.
   void open(const std::string& directory);
 
   /// Formats the rows of step `step` from the state after analyzeKinematics and computeDynamics
-  /// (whose report is `dynamics`) and appends them to every table. Throws InputError if a file
-  /// cannot be written.
+  /// (whose report is `dynamics`) and appends them to every table. If a file cannot be written,
+  /// every table is cut back to the last step they all hold, put in place as "stopped" (the
+  /// reason in run.json) and OutputError is thrown; the tables are then closed.
   void writeStep(int step, const Data& data, const VectorX& q, const VectorX& qd,
                  const VectorX& qdd, const DynamicsReport& dynamics = {});
 
-  /// Writes what the buffers hold and closes the files (also done by the destructor). Throws
-  /// InputError if a file cannot be written.
+  /// Commits: writes what the buffers hold, writes run.json with status "complete", renames every
+  /// table and run.json over its final name (a symlink there is replaced, not followed) and
+  /// releases the lock. Throws OutputError as writeStep does (the run is then "stopped").
   void close();
+
+  /// Ends the run as "stopped" at `step` (the step that failed or was not run) because of `why`:
+  /// the steps written so far are committed as close() does, with run.json saying so. Throws
+  /// OutputError as close() does. The destructor of open tables that were neither closed nor
+  /// stopped does this (without throwing), `why` saying so.
+  void stop(int step, const std::string& why);
+
+  /// The configuration the tables come from, for run.json (optional).
+  void setSource(const std::string& config_path) { source_ = config_path; }
+
+  /// Whether the tables are open (between open() and the end of the transaction).
+  bool isOpen() const { return open_; }
+
+  /// The complete steps written (in the files, or in the buffers to be written).
+  long long stepsWritten() const { return steps_buffered_; }
 
   /// The number of bytes the buffers can hold without growing (for the no-allocation test).
   std::size_t capacity() const;
 
   static const char* fileName(Table t);
+  /// The manifest beside the tables: "run.json".
+  static const char* manifestName() { return "run.json"; }
   /// The header row of a table as DESIGN.md section 4 gives it (reactions.csv has `effort_s` when
   /// `cylindrical`). The files get the header of their TableLayout, which the tests check against
   /// this one.
@@ -104,14 +135,19 @@ class StepTables {
     std::vector<char> data_;
     std::size_t size_ = 0;
   };
-  struct FileCloser {
-    void operator()(std::FILE* f) const { std::fclose(f); }
-  };
-
-  /// A table's rows are written to its file in blocks of at least this many bytes.
+  /// Once a table's buffer holds this many bytes, every table's buffer goes to its file (so the
+  /// tables are written in blocks of up to 128 KiB, and every file ends on the same step).
   static constexpr std::size_t kBlockBytes = std::size_t(1) << 17;
-  /// Writes buffer t to its file and empties it.
-  void flush(std::size_t t);
+  /// Writes every buffer to its file and empties them; a failure ends the run (fail()).
+  void flushAll(int step);
+  /// A write to table t failed with errno `error` at step `step`: cuts every table back to the
+  /// last step they all hold, ends the run as stopped and throws OutputError.
+  [[noreturn]] void fail(std::size_t t, int error, int step);
+  /// Ends the transaction: run.json with `status`, the renames, the lock released. Returns what
+  /// could not be done (empty if all was).
+  std::string finish(bool complete, int stopped_step, const std::string& why);
+  /// Closes the temporaries and removes them (an open() that failed).
+  void discard();
   /// Appends the rows of table t (its numbers in values_) to its buffer.
   void format(std::size_t t);
 
@@ -122,8 +158,16 @@ class StepTables {
   /// Per table and row: the CSV-quoted labels, each followed by a comma ("j1,theta,").
   std::vector<std::vector<std::string>> row_labels_;
   std::vector<Buffer> buffers_;
-  std::vector<std::unique_ptr<std::FILE, FileCloser>> files_;
-  std::vector<std::string> paths_;
+  std::unique_ptr<detail::OutputDirectory> dir_;
+  std::vector<int> fds_;                    ///< the temporaries' descriptors (-1: closed)
+  std::vector<std::string> temporaries_;    ///< their names in the directory
+  std::vector<long long> committed_bytes_;  ///< bytes in each file: whole steps, steps_committed_ of them
+  long long steps_committed_ = 0;           ///< steps every file holds
+  long long steps_buffered_ = 0;            ///< steps in the files and the buffers
+  int last_step_ = 0;                       ///< the number of the last step written
+  int finish_error_ = 0;                    ///< the first errno of the last finish()
+  std::string source_;
+  bool open_ = false;
 };
 
 }  // namespace mixedloop
