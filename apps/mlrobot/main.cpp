@@ -6,7 +6,9 @@
 //                                 run variants on every core, write DIR/sweep.csv
 //
 // Exit codes: 0 success; 2 usage; 3 invalid input (file, schema, topology, mobility);
-// 4 numerical failure (dead point, no convergence); 1 internal error.
+// 4 numerical failure (dead point, no convergence); 5 output could not be written (the system's
+// reason, the file); 128 + N stopped by signal N (SIGINT 130, SIGTERM 143; `run` only, the tables
+// then hold the complete steps and run.json says "stopped"); 1 internal error.
 // Diagnostics on stderr as "mlrobot: error: FILE: what".
 
 #include <mixedloop/io.hpp>
@@ -15,7 +17,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <atomic>
 #include <cmath>
+#include <csignal>
 #include <exception>
 #include <filesystem>
 #include <iostream>
@@ -24,7 +28,27 @@
 #include <vector>
 
 namespace {
-enum ExitCode { Success = 0, Internal = 1, Usage = 2, InvalidInput = 3, Numerical = 4 };
+enum ExitCode { Success = 0, Internal = 1, Usage = 2, InvalidInput = 3, Numerical = 4, OutputFailed = 5 };
+
+/// Set by SIGINT / SIGTERM to the signal's number, read by the run between steps.
+std::atomic<int> g_stop{0};
+static_assert(std::atomic<int>::is_always_lock_free, "the stop flag is set in a signal handler");
+
+extern "C" void onStopSignal(int signal) { g_stop.store(signal, std::memory_order_relaxed); }
+
+/// SIGINT and SIGTERM stop the run between two steps (a second one, the handler being reset,
+/// ends the process at once: the final names then keep the previous tables). SIGXFSZ is ignored,
+/// so that a file-size limit fails the write (EFBIG) instead of killing the process.
+void installSignalHandlers()
+{
+  struct sigaction sa {};
+  sa.sa_handler = onStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART | SA_RESETHAND;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  std::signal(SIGXFSZ, SIG_IGN);
+}
 
 /// "PATH=v1,v2,..." or "PATH=first:last:count" (count values evenly spaced, both ends included).
 mixedloop::SweepParameter parseSetOption(const std::string& text)
@@ -105,6 +129,7 @@ int main(int argc, char** argv)
   try {
     app.parse(argc, argv);
     if (sweep->parsed()) {
+      std::signal(SIGXFSZ, SIG_IGN);
       mixedloop::SweepSpec spec;
       for (const auto& s : sets) spec.parameters.push_back(parseSetOption(s));
       spec.combination = zip ? mixedloop::SweepCombination::Zip : mixedloop::SweepCombination::Grid;
@@ -129,6 +154,7 @@ int main(int argc, char** argv)
                 << " complete, " << failed << " failed) written to " << table << "\n";
       return failed == 0 ? Success : Numerical;
     }
+    if (run->parsed()) installSignalHandlers();
     const mixedloop::RunConfig config = mixedloop::loadRunConfig(config_path);
     if (check->parsed()) {
       std::cout << mixedloop::describeTopology(config);
@@ -137,7 +163,11 @@ int main(int argc, char** argv)
       return Success;
     }
     const std::string dir = output_dir.empty() ? config.output_directory : output_dir;
-    const mixedloop::RunOutcome outcome = mixedloop::runAnalysis(config, dir);
+    const mixedloop::RunOutcome outcome = mixedloop::runAnalysis(config, dir, &g_stop);
+    if (outcome.stop_signal != 0) {
+      std::cerr << "mlrobot: error: " << config.path << ": " << outcome.message << "\n";
+      return 128 + outcome.stop_signal;
+    }
     if (!outcome.ok()) {
       std::cerr << "mlrobot: error: " << config.path << ": " << outcome.message << "\n";
       return Numerical;
@@ -153,6 +183,9 @@ int main(int argc, char** argv)
   } catch (const CLI::ParseError& e) {
     std::cerr << "mlrobot: error: " << e.what() << "\nRun 'mlrobot --help' for usage.\n";
     return Usage;
+  } catch (const mixedloop::OutputError& e) {
+    std::cerr << "mlrobot: error: " << e.what() << "\n";
+    return OutputFailed;
   } catch (const mixedloop::InputError& e) {
     std::cerr << "mlrobot: error: " << e.what() << "\n";
     return InvalidInput;
