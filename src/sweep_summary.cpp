@@ -3,12 +3,14 @@
 #include <mixedloop/sweep.hpp>
 #include <mixedloop/tables.hpp>
 
+#include "output_files.hpp"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
+
+#include <unistd.h>
 
 namespace mixedloop {
 namespace {
@@ -88,19 +90,23 @@ void writeSweepSummary(const SweepResult& result, const RunConfig& base, const s
     text += "," + number(sigma) + "," + number(residual) + "," + csvField(o.message) + "\n";
   }
 
+  // Through a temporary created exclusively beside it (never through a symlink) and renamed over
+  // it: a sweep that is stopped or fails to write leaves the previous sweep.csv, never half of one.
   namespace fs = std::filesystem;
   const fs::path target(path);
-  const fs::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(tmp.string() + ": cannot write: " + std::strerror(errno));
-    out << text;
-    out.flush();
-    if (!out) throw InputError(tmp.string() + ": cannot write: " + std::strerror(errno));
+  const std::string name = target.filename().string();
+  detail::OutputDirectory dir(target.has_parent_path() ? target.parent_path().string() : std::string("."));
+  dir.removeTemporaries({name}, false);  // those of sweeps that were killed
+  dir.checkReplaceable(name);
+  std::string temporary;
+  const int fd = dir.createTemporary(name, temporary);
+  int e = detail::writeAll(fd, text.data(), text.size());
+  if (::close(fd) != 0 && e == 0) e = errno;
+  if (e == 0) e = dir.renameInto(temporary, name);
+  if (e != 0) {
+    dir.remove(temporary);
+    detail::throwOutputError(path, "cannot write", e);
   }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) throw InputError(path + ": cannot write: " + ec.message());
 }
 
 }  // namespace mixedloop

@@ -85,8 +85,10 @@ SweepResult runSweep(const std::string& json_text, const std::string& path,
 /// variable (the largest |effort| over the complete steps; `J.s` for the s of a cylindrical joint),
 /// `sigma_min` (the smallest over the loops and steps) and `residual_max`, and `message`. `base`
 /// is the configuration swept (it names the driven variables). The reactions and solver tables
-/// must have been kept. Written into a temporary file beside `path` and renamed into place;
-/// throws InputError naming the file if it cannot be written.
+/// must have been kept. Written into a temporary `.NAME.tmp-PID` beside `path`, created
+/// exclusively and never through a symlink, and renamed into place (a symlink at `path` is
+/// replaced, not followed); the temporaries of killed sweeps are removed. Throws OutputError naming
+/// the file, with the system's reason, if it cannot be written.
 void writeSweepSummary(const SweepResult& result, const RunConfig& base, const std::string& path);
 
 }  // namespace mixedloop
