@@ -10,7 +10,9 @@
 #include <mixedloop/analysis.hpp>
 #include <mixedloop/io.hpp>
 #include <mixedloop/tables.hpp>
+#include <mixedloop/version.hpp>
 
+#include <atomic>
 #include <clocale>
 #include <cmath>
 #include <cstdio>
@@ -268,4 +270,85 @@ TEST_CASE("a model without loops gets one solver row per step with the loop fiel
   REQUIRE(joints.rows.size() == 3);
   CHECK(joints.rows[2].at("step") == "3");
   CHECK(joints.rows[2].at("joint") == "shoulder");
+}
+
+namespace {
+
+std::string slurpFile(const std::string& path) { return mixedloop_test::readFile(path); }
+
+bool contains(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
+
+}  // namespace
+
+TEST_CASE("runAnalysis commits the tables with run.json; a stop flag set before the run writes nothing")
+{
+  namespace fs = std::filesystem;
+  const RunConfig c = loadRunConfig(std::string(MIXEDLOOP_SOURCE_DIR) + "/data/examples/four_bar.json");
+  const std::string dir = std::string(MIXEDLOOP_BINARY_DIR) + "/io_transaction";
+  fs::remove_all(dir);
+  std::atomic<int> stop{15};
+  const RunOutcome stopped = runAnalysis(c, dir, &stop);
+  CHECK_FALSE(stopped.ok());
+  CHECK(stopped.stop_signal == 15);
+  CHECK(stopped.steps_completed == 0);
+  CHECK(stopped.failed_step == 1);
+  CHECK(contains(stopped.message, "step 1: stopped by signal 15"));
+  CHECK_FALSE(fs::exists(dir));  // the tables were never opened
+  stop = 0;
+  const RunOutcome done = runAnalysis(c, dir, &stop);
+  REQUIRE(done.ok());
+  const std::string m = slurpFile(dir + "/run.json");
+  CHECK(contains(m, "\"status\": \"complete\""));
+  CHECK(contains(m, "\"steps_complete\": " + std::to_string(c.steps) + ","));
+  CHECK(contains(m, "\"stopped_at_step\": null"));
+  CHECK(contains(m, std::string("\"mlrobot_version\": \"") + MIXEDLOOP_VERSION_STRING + "\""));
+  for (int t = 0; t < static_cast<int>(StepTables::Table::Count); ++t) {
+    const std::string name = StepTables::fileName(static_cast<StepTables::Table>(t));
+    CHECK(contains(m, "{\"file\": \"" + name + "\", \"bytes\": " +
+                          std::to_string(fs::file_size(dir + "/" + name)) + "}"));
+  }
+  // Only the tables, the manifest and the lock file: no temporary is left.
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    ++entries;
+    CHECK_FALSE(contains(e.path().filename().string(), ".tmp-"));
+  }
+  CHECK(entries == static_cast<int>(StepTables::Table::Count) + 2);
+}
+
+TEST_CASE("StepTables: stop() and a destructor without close() put the written steps in place as stopped")
+{
+  namespace fs = std::filesystem;
+  const RunConfig c = loadRunConfig(std::string(MIXEDLOOP_SOURCE_DIR) + "/data/kulkarni1985/config.json");
+  const Model& m = c.model;
+  const std::string dir = std::string(MIXEDLOOP_BINARY_DIR) + "/io_stopped";
+  for (const bool explicit_stop : {true, false}) {
+    INFO("stop(): " << explicit_stop);
+    fs::remove_all(dir);
+    Data data(m, c.actuation);
+    VectorX q = c.q_start, qd = VectorX::Zero(m.nv()), qdd = VectorX::Zero(m.nv());
+    {
+      StepTables tables(m, c.points, c.units, c.output_frame);
+      tables.open(dir);
+      CHECK(tables.isOpen());
+      CHECK_FALSE(fs::exists(dir + "/joints.csv"));  // the final names come at the end
+      for (int step = 1; step <= 3; ++step) {
+        setDrivenState(c.motion, step, q, qd, qdd);
+        REQUIRE(analyzeKinematics(m, c.actuation, data, q, qd, qdd, c.solver));
+        tables.writeStep(step, data, q, qd, qdd);
+      }
+      CHECK(tables.stepsWritten() == 3);
+      if (explicit_stop) tables.stop(4, "step 4: \"quoted\" reason\n");
+    }
+    const std::string man = slurpFile(dir + "/run.json");
+    CHECK(contains(man, "\"status\": \"stopped\""));
+    CHECK(contains(man, "\"steps_complete\": 3,"));
+    CHECK(contains(man, "\"stopped_at_step\": 4,"));
+    if (explicit_stop)
+      CHECK(contains(man, "\"why\": \"step 4: \\\"quoted\\\" reason\\u000a\""));
+    else
+      CHECK(contains(man, "without closing its tables"));
+    CHECK(readCsv(dir + "/joints.csv").rows.size() == static_cast<std::size_t>(3 * m.nv()));
+    CHECK(readCsv(dir + "/solver.csv").rows.size() == 3 * m.loops.size());
+  }
 }
