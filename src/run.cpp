@@ -179,8 +179,8 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
   outcome.mobility = startMobility(run, data, q, qd, qdd);
   if (!outcome.mobility)
     throw InputError(config.path + ": " + mobilityText(model, task, outcome.mobility));
-  if (stop && stop->load(std::memory_order_relaxed) != 0) {  // nothing begun, nothing written
-    outcome.stop_signal = stop->load(std::memory_order_relaxed);
+  if (const int s = stop ? stop->load(std::memory_order_relaxed) : 0) {  // nothing begun, nothing written
+    outcome.stop_signal = s;
     outcome.failed_step = 1;
     outcome.message = stopText(outcome.stop_signal, 1) + "; nothing was written";
     return outcome;

@@ -263,7 +263,6 @@ TEST_CASE("a full disk: exit 5 with the reason; every table ends on the same who
     CHECK(has(r.err, "cut back to the last step they all hold"));
     const long steps = checkStopped(dir, "No space left on device");
     if (std::string(size) == "size=1m") CHECK(steps > 0);  // blocks were written before it filled
-    INFO("steps kept: " << steps);
   }
 }
 
