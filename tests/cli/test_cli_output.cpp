@@ -416,3 +416,16 @@ TEST_CASE("a table name taken by a directory: a clear error, nothing truncated")
   CHECK(temporaries(dir).empty());
   CHECK(fs::is_directory(dir + "/points.csv"));
 }
+
+TEST_CASE("a dead point (exit 4) puts the complete steps in place with run.json stopped at the failed step")
+{
+  const std::string dir = kOut + "/dead_point";
+  fs::remove_all(dir);
+  const std::string config = std::string(MIXEDLOOP_SOURCE_DIR) + "/data/invalid/dead_point_step3.json";
+  const auto r = runCommand({MIXEDLOOP_MLROBOT, "run", config, "-o", dir}, kOut + "/dead_point");
+  INFO(r.err);
+  CHECK(r.exit_code == 4);
+  CHECK(checkStopped(dir, "dead point") == 2);
+  CHECK(manifest(dir).at("stopped_at_step") == 3);
+  CHECK(manifest(dir).at("config") == config);
+}
