@@ -9,23 +9,30 @@ else()
   set(MIXEDLOOP_CATCH_MAIN mixedloop_catch_main)
 endif()
 
+# The paths the tests read are compiled into one generated source (test_paths.cpp), not into
+# every test: tests/support/test_paths.hpp only declares them, so the tests' objects do not depend
+# on where the checkout is, and ccache (scripts/test.sh) reuses them from another clone. Only the
+# small generated file is compiled again.
+set(_mixedloop_mlrobot_path "")
+if(TARGET mlrobot)
+  set(_mixedloop_mlrobot_path "$<TARGET_FILE:mlrobot>")
+endif()
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/test_paths.cpp CONTENT
+"#include \"test_paths.hpp\"
+namespace mixedloop_test {
+const char* sourceDir() { return \"${PROJECT_SOURCE_DIR}\"; }
+const char* testDataDir() { return \"${CMAKE_CURRENT_SOURCE_DIR}/data\"; }
+const char* binaryDir() { return \"${CMAKE_CURRENT_BINARY_DIR}\"; }
+const char* mlrobotPath() { return \"${_mixedloop_mlrobot_path}\"; }
+}
+")
+add_library(mixedloop_test_paths STATIC ${CMAKE_CURRENT_BINARY_DIR}/generated/test_paths.cpp)
+target_include_directories(mixedloop_test_paths PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+
 add_library(mixedloop_test_support INTERFACE)
 target_include_directories(mixedloop_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
-# The paths the tests read are in a generated header (test_paths.hpp), not in every compile
-# command: the other tests' commands then do not depend on where the checkout is, and ccache
-# (scripts/test.sh) reuses their objects from another clone.
-set(_mixedloop_mlrobot_define "")
-if(TARGET mlrobot)
-  set(_mixedloop_mlrobot_define "#define MIXEDLOOP_MLROBOT \"$<TARGET_FILE:mlrobot>\"\n")
-endif()
-file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/test_paths.hpp CONTENT
-"#pragma once
-#define MIXEDLOOP_SOURCE_DIR \"${PROJECT_SOURCE_DIR}\"
-#define MIXEDLOOP_TEST_DATA_DIR \"${CMAKE_CURRENT_SOURCE_DIR}/data\"
-#define MIXEDLOOP_BINARY_DIR \"${CMAKE_CURRENT_BINARY_DIR}\"
-${_mixedloop_mlrobot_define}")
-target_include_directories(mixedloop_test_support INTERFACE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(mixedloop_test_support INTERFACE mixedloop::mixedloop ${MIXEDLOOP_CATCH_MAIN})
+target_link_libraries(mixedloop_test_support INTERFACE mixedloop::mixedloop ${MIXEDLOOP_CATCH_MAIN}
+                      mixedloop_test_paths)
 
 file(GLOB_RECURSE MIXEDLOOP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
 foreach(src IN LISTS MIXEDLOOP_TEST_SOURCES)
