@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -87,6 +88,13 @@ std::string closureText(const Model& m, const LoopClosureResult& r)
   return s.str();
 }
 
+/// "; steps 1-4 are complete in the tables" after a failure at `step`.
+std::string completeText(int step)
+{
+  return step > 1 ? "; steps 1-" + std::to_string(step - 1) + " are complete in the tables"
+                  : std::string("; no step is complete");
+}
+
 /// The message of a numerical failure at `step` ("step 3: loop 'base' (cut joint ...): ...").
 std::string failureText(const Model& model, const Actuation& task, const SolverSettings& solver,
                         const LoopClosureResult& res, int step)
@@ -105,11 +113,63 @@ std::string failureText(const Model& model, const Actuation& task, const SolverS
     s << ": the loop Jacobian lost rank (a locking position)";
   else
     s << ": the loop does not close from here (the links cannot meet, or the estimates are too far)";
-  if (step > 1)
-    s << "; steps 1-" << (step - 1) << " are complete in the tables";
-  else
-    s << "; no step is complete";
+  s << completeText(step);
   return s.str();
+}
+
+template <typename V> bool finite(const V& v) { return v.allFinite(); }
+bool finite(double x) { return std::isfinite(x); }
+bool finite(const Transform& t) { return t.matrix().allFinite(); }
+
+/// The first result of a step that is not finite, as "reactions of joint 'j2'", or "" when all
+/// are: every number the step tables take from it (joint values, efforts and reactions, link
+/// placements and rates, point states, the self-checks). One pass, no allocation unless one is
+/// found; in the order of the tables, so that the name is the first bad column a user would see.
+std::string nonFiniteQuantity(const Model& model, const std::vector<Point>& points, const Data& data,
+                              const VectorX& q, const VectorX& qd, const VectorX& qdd,
+                              const DynamicsReport& dynamics)
+{
+  for (const auto* values : {&q, &qd, &qdd}) {
+    for (int v = 0; v < model.nv(); ++v) {
+      if (finite((*values)[v])) continue;
+      const char* what = values == &q ? "position" : values == &qd ? "velocity" : "acceleration";
+      return std::string(what) + " of joint " + variableName(model, v);
+    }
+  }
+  for (int v = 0; v < model.nv(); ++v)
+    if (!finite(data.effort[v])) return "effort of joint " + variableName(model, v);
+  for (std::size_t j = 0; j < model.joints.size(); ++j)
+    if (!finite(data.reaction[j])) return "reactions of joint " + quoted(model.joints[j].name);
+  for (std::size_t l = 0; l < model.links.size(); ++l) {
+    const std::string& name = model.links[l].name;
+    if (!finite(data.oMi[l])) return "placement of link " + quoted(name);
+    if (!finite(data.v[l])) return "velocity of link " + quoted(name);
+    if (!finite(data.a[l])) return "acceleration of link " + quoted(name);
+  }
+  for (const Point& p : points) {
+    const PointState st = pointState(model, data, p);
+    if (!finite(st.position)) return "position of point " + quoted(p.name);
+    if (!finite(st.velocity)) return "velocity of point " + quoted(p.name);
+    if (!finite(st.acceleration)) return "acceleration of point " + quoted(p.name);
+  }
+  if (!finite(dynamics.wrench_imbalance)) return "wrench_imbalance (the dynamics self-check)";
+  if (!finite(dynamics.power_residual)) return "power_residual (the dynamics self-check)";
+  return {};
+}
+
+/// The largest scaled residual (translation / L, rotation) of the loops of `task`.
+double largestScaledResidual(const Actuation& task, const Data& data, int& loop)
+{
+  double worst = 0;
+  for (const auto& g : task.groups)
+    for (int l : g.loops) {
+      const double r = data.loops[static_cast<std::size_t>(l)].residual / g.scale;
+      if (!(r <= worst)) {
+        worst = r;
+        loop = l;
+      }
+    }
+  return worst;
 }
 
 }  // namespace
@@ -118,6 +178,16 @@ namespace detail {
 
 void checkRunConfig(const RunConfig& config)
 {
+  const SolverSettings& s = config.solver;
+  if (!(s.tolerance > 0 && s.tolerance <= kMaxSolverTolerance))
+    throw std::invalid_argument("RunConfig::solver.tolerance: expected a number in (0, " +
+                                std::to_string(kMaxSolverTolerance) + "], got " + std::to_string(s.tolerance));
+  if (s.max_iterations < 1 || s.max_iterations > kMaxSolverIterations)
+    throw std::invalid_argument("RunConfig::solver.max_iterations: expected 1 to " +
+                                std::to_string(kMaxSolverIterations) + ", got " + std::to_string(s.max_iterations));
+  if (!(s.dead_point_tolerance > 0 && s.dead_point_tolerance < 1))
+    throw std::invalid_argument("RunConfig::solver.dead_point_tolerance: expected a number in (0, 1), got " +
+                                std::to_string(s.dead_point_tolerance));
   const int nv = config.model.nv();
   if (config.actuation.model_id != config.model.id)
     throw std::invalid_argument("RunConfig::actuation: the task was made for another Model");
@@ -128,7 +198,7 @@ void checkRunConfig(const RunConfig& config)
     if (m.variable < 0 || m.variable >= nv || !config.actuation.isDriven(m.variable))
       throw std::invalid_argument("RunConfig::motion: variable " + std::to_string(m.variable) +
                                   " is not a driven variable of the task");
-  checkPoints(config.model, config.points);
+  checkPointsLinear(config.model, config.points);
   checkLoads(config.model, config.loads);
 }
 
@@ -171,15 +241,48 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
   q = config.q_start;
   for (int step = 1; step <= config.steps; ++step) {
     setDrivenState(run.motion, step, q, qd, qdd);
-    const LoopClosureResult res = analyzeKinematics(model, task, data, q, qd, qdd, config.solver);
+    LoopClosureResult res = analyzeKinematics(model, task, data, q, qd, qdd, config.solver);
+    std::string above_bound;
+    if (res) {
+      // The stagnation rule of the closure accepts a residual that grows with |q|; above the
+      // stated bound it is no closure.
+      int loop = -1;
+      const double worst = largestScaledResidual(task, data, loop);
+      if (worst > std::max(config.solver.tolerance, kMaxAcceptedResidual)) {
+        res.status = SolveStatus::NoConvergence;
+        res.loop = loop;
+        for (std::size_t g = 0; g < task.groups.size(); ++g)
+          for (int l : task.groups[g].loops)
+            if (l == loop) res.group = static_cast<int>(g);
+        res.residual = data.loops[static_cast<std::size_t>(loop)].residual;
+        res.sigma_min = data.loops[static_cast<std::size_t>(loop)].sigma_min;
+        res.iterations = data.loops[static_cast<std::size_t>(loop)].iterations;
+        std::ostringstream m;
+        m.precision(3);
+        m << "step " << step << ": loop " << quoted(model.loops[static_cast<std::size_t>(loop)].name)
+          << ": no convergence: closed only to a scaled residual of " << worst
+          << ", above the bound " << std::max(config.solver.tolerance, kMaxAcceptedResidual)
+          << " (the larger of solver.tolerance and " << kMaxAcceptedResidual
+          << "): its joint values are too large to close in double precision" << completeText(step);
+        above_bound = m.str();
+      }
+    }
     if (!res) {
       outcome.failure = res;
       outcome.failed_step = step;
-      outcome.message = failureText(model, task, config.solver, res, step);
+      outcome.message = above_bound.empty() ? failureText(model, task, config.solver, res, step) : above_bound;
       break;
     }
     computeDynamics(model, task, data, run.loads);
     const DynamicsReport dynamics = checkDynamics(model, task, data, qd, run.loads);
+    const std::string bad = nonFiniteQuantity(model, config.points, data, q, qd, qdd, dynamics);
+    if (!bad.empty()) {
+      outcome.failed_step = step;
+      outcome.non_finite = bad;
+      outcome.message = "step " + std::to_string(step) + ": " + bad +
+                        ": not finite (the inputs overflow double precision)" + completeText(step);
+      break;
+    }
     sink.write(step, data, q, qd, qdd, dynamics);
     outcome.steps_completed = step;
   }

@@ -10,6 +10,17 @@
 namespace mixedloop {
 namespace detail {
 
+/// Bounds of the solver settings of a run (README "Run configurations"): the tolerance is on the
+/// scaled residual (translation / L, L the loop's length scale; rotation in radians), so 1e-3 is a
+/// thousandth of the loop's size and 0.06 degrees; beyond it the "solution" is the estimates.
+constexpr double kMaxSolverTolerance = 1e-3;
+constexpr int kMaxSolverIterations = 1000;
+/// No closure is accepted whose scaled residual is above max(tolerance, this): the stagnation rule
+/// of the loop closure accepts 100 eps times the largest |q| of the loop (an estimate of 1e12 gave
+/// 2.8e-4); this bound lets it accept at |q| up to about 4.5e4 rad or loop sizes, and stops the run
+/// (exit 4, "no convergence") beyond.
+constexpr double kMaxAcceptedResidual = 1e-9;
+
 /// What one run reads. A sweep variant shares `task` (and usually `model`) with the others and has
 /// its own motion and loads; everything else comes from `config`.
 struct RunParts {
@@ -35,7 +46,11 @@ class StepSink {
                      const VectorX& qdd, const DynamicsReport& dynamics) = 0;
 };
 
-/// Cheap checks of a configuration built by hand rather than by the parser.
+/// checkPoints (kinematics.hpp) in linear time, with the same errors (src/point_checks.cpp).
+void checkPointsLinear(const Model& model, const std::vector<Point>& points);
+
+/// Cheap checks of a configuration built by hand rather than by the parser (sizes, ids, names,
+/// the solver settings' bounds above); throws std::invalid_argument.
 void checkRunConfig(const RunConfig& config);
 
 /// The mobility check on step 1 and the message for it ("ok" or what is wrong).
@@ -45,7 +60,10 @@ std::string mobilityMessage(const RunParts& run, const MobilityReport& r);
 
 /// Runs every step of `run` on `data` (made for run.model and run.task, any warm start) into
 /// `sink`. A mobility failure throws InputError ("FILE: loop ... is under-determined ...");
-/// a numerical failure stops the loop and is reported in the outcome.
+/// a numerical failure stops the loop and is reported in the outcome: a loop that does not close
+/// (or closes only above kMaxAcceptedResidual), a dead point, or a step whose results are not all
+/// finite (the inputs overflow double precision; RunOutcome::non_finite names the quantity). The
+/// sink gets only the steps before it.
 RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, VectorX& qdd,
                     StepSink& sink);
 

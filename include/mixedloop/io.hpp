@@ -71,14 +71,22 @@ struct RunOutcome {
   int failed_step = 0;            ///< the step that failed (0 if none)
   MobilityReport mobility;        ///< the check on step 1
   std::string message;            ///< what went wrong, naming the step and the loop
-  bool ok() const { return failure.status == SolveStatus::Ok && mobility.kind == MobilityReport::Kind::Ok; }
+  /// The first result of the failed step that is not finite ("reactions of joint 'j2'"), when the
+  /// inputs overflow double precision; empty otherwise (`failure` is then Ok).
+  std::string non_finite;
+  bool ok() const
+  {
+    return failure.status == SolveStatus::Ok && non_finite.empty() &&
+           mobility.kind == MobilityReport::Kind::Ok;
+  }
 };
 
 /// Runs every step and writes the step tables into `output_directory` (created if missing).
 /// Throws std::invalid_argument for a configuration whose parts do not fit together (a hand-made
 /// RunConfig: sizes, a task of another model, names out of range).
-/// A mobility failure throws InputError (invalid input); a numerical failure stops the run, keeps
-/// the complete steps before it and is reported in the outcome.
+/// A mobility failure throws InputError (invalid input); a numerical failure (no closure, a dead
+/// point, a result that is not finite) stops the run, keeps the complete steps before it and is
+/// reported in the outcome.
 RunOutcome runAnalysis(const RunConfig& config, const std::string& output_directory);
 
 }  // namespace mixedloop

@@ -774,6 +774,9 @@ NB_MODULE(_core, m)
       .def_ro("failed_step", &RunOutcome::failed_step, "The step that failed (0 if none).")
       .def_ro("mobility", &RunOutcome::mobility, "The mobility check on step 1.")
       .def_ro("message", &RunOutcome::message, "What went wrong, as the CLI prints it (empty if ok).")
+      .def_ro("non_finite", &RunOutcome::non_finite,
+              "The first result of the failed step that is not finite (the inputs overflow double precision), "
+              "e.g. \"reactions of joint 'j2'\"; empty otherwise (failure.status is then OK).")
       .def_prop_ro("ok", &RunOutcome::ok, "Every step completed.");
 
   nb::class_<RunArrays>(m, "RunArrays", "A run kept in memory: its outcome and its tables.")
