@@ -6,16 +6,19 @@
 #include <mixedloop/errors.hpp>
 #include <mixedloop/io.hpp>
 
+#include "input_file.hpp"
+#include "run_loop.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <initializer_list>
 #include <map>
 #include <set>
-#include <sstream>
+#include <unordered_map>
 #include <utility>
 
 namespace mixedloop {
@@ -47,45 +50,43 @@ const char* typeName(const json& v)
   }
 }
 
+/// Thrown by the tracker to stop the parse of a document nested deeper than kMaxNestingDepth.
+struct TooDeep {
+  std::string path;
+};
+
 /// Tracks where the parser is, to name the key path of a duplicate key or of a number that
-/// nlohmann cannot represent (it throws out_of_range.406 for 1e999, with no position).
+/// nlohmann cannot represent (it throws out_of_range.406 for 1e999, with no position), and stops
+/// the parse at the nesting-depth limit. Each open array or object keeps only its own key, count
+/// and key set: memory is linear in the size and the depth of the document, and a path is built
+/// only when a message needs it.
 class PathTracker {
  public:
-  bool operator()(int /*depth*/, json::parse_event_t event, json& parsed)
+  void startObject() { push(false); }
+  void startArray() { push(true); }
+  void key(const std::string& key)
   {
-    switch (event) {
-      case json::parse_event_t::object_start: push(false); break;
-      case json::parse_event_t::array_start: push(true); break;
-      case json::parse_event_t::key: {
-        Frame& f = frames_.back();
-        const std::string key = parsed.get<std::string>();
-        if (!f.keys.insert(key).second && duplicate_.empty()) duplicate_ = currentPath(key);
-        f.key = key;
-        break;
-      }
-      case json::parse_event_t::object_end:
-      case json::parse_event_t::array_end:
-        frames_.pop_back();
-        elementDone();
-        break;
-      case json::parse_event_t::value: elementDone(); break;
-    }
-    return true;
+    Frame& f = frames_.back();
+    if (!f.keys.insert(key).second && duplicate_.empty()) duplicate_ = currentPath(&key);
+    f.key = key;
+  }
+  void end()
+  {
+    frames_.pop_back();
+    valueDone();
+  }
+  void valueDone()
+  {
+    if (!frames_.empty() && frames_.back().is_array) ++frames_.back().count;
   }
 
   /// The key path of the value being parsed now.
-  std::string currentPath() const
-  {
-    if (frames_.empty()) return {};
-    const Frame& f = frames_.back();
-    return f.is_array ? child(f.path, f.count) : child(f.path, f.key);
-  }
+  std::string currentPath() const { return currentPath(nullptr); }
   const std::string& duplicate() const { return duplicate_; }
 
  private:
   struct Frame {
     bool is_array = false;
-    std::string path;
     std::string key;
     std::size_t count = 0;
     std::set<std::string> keys;
@@ -93,18 +94,81 @@ class PathTracker {
   std::vector<Frame> frames_;
   std::string duplicate_;
 
-  std::string currentPath(const std::string& key) const { return child(frames_.back().path, key); }
+  /// The path of the current value, or with `key` of the innermost object instead of its last.
+  std::string currentPath(const std::string* key) const
+  {
+    std::string path;
+    for (std::size_t i = 0; i < frames_.size(); ++i) {
+      const Frame& f = frames_[i];
+      if (f.is_array)
+        path = child(path, f.count);
+      else
+        path = child(path, (key && i + 1 == frames_.size()) ? *key : f.key);
+    }
+    return path;
+  }
   void push(bool is_array)
   {
+    if (frames_.size() >= static_cast<std::size_t>(detail::kMaxNestingDepth)) throw TooDeep{currentPath()};
     Frame f;
     f.is_array = is_array;
-    f.path = currentPath();
     frames_.push_back(std::move(f));
   }
-  void elementDone()
+};
+
+/// nlohmann's DOM builder with the tracker beside it. (Not json::parse with a callback: its
+/// callback parser scans the enclosing array at every object's end, quadratic in the number of
+/// objects: 1e5 points took minutes.)
+class TrackingSax {
+ public:
+  using DomParser = nlohmann::detail::json_sax_dom_parser<json>;
+  TrackingSax(json& doc, PathTracker& tracker) : dom_(doc, true), tracker_(tracker) {}
+
+  bool null() { return scalar(dom_.null()); }
+  bool boolean(bool v) { return scalar(dom_.boolean(v)); }
+  bool number_integer(json::number_integer_t v) { return scalar(dom_.number_integer(v)); }
+  bool number_unsigned(json::number_unsigned_t v) { return scalar(dom_.number_unsigned(v)); }
+  bool number_float(json::number_float_t v, const std::string& s) { return scalar(dom_.number_float(v, s)); }
+  bool string(std::string& v) { return scalar(dom_.string(v)); }
+  bool binary(json::binary_t& v) { return scalar(dom_.binary(v)); }
+  bool start_object(std::size_t n)
   {
-    if (!frames_.empty() && frames_.back().is_array) ++frames_.back().count;
+    tracker_.startObject();
+    return dom_.start_object(n);
   }
+  bool key(std::string& k)
+  {
+    tracker_.key(k);
+    return dom_.key(k);
+  }
+  bool end_object()
+  {
+    tracker_.end();
+    return dom_.end_object();
+  }
+  bool start_array(std::size_t n)
+  {
+    tracker_.startArray();
+    return dom_.start_array(n);
+  }
+  bool end_array()
+  {
+    tracker_.end();
+    return dom_.end_array();
+  }
+  template <class Exception> bool parse_error(std::size_t pos, const std::string& token, const Exception& e)
+  {
+    return dom_.parse_error(pos, token, e);  // throws e
+  }
+
+ private:
+  bool scalar(bool ok)
+  {
+    tracker_.valueDone();
+    return ok;
+  }
+  DomParser dom_;
+  PathTracker& tracker_;
 };
 
 /// The reader of one file: every error names the file and the key path.
@@ -112,9 +176,13 @@ class Reader {
  public:
   explicit Reader(std::string file) : file_(std::move(file)) {}
 
+  /// Control characters of the path and the message (a key or a name quoted in it) are written
+  /// as \xNN: a message is one line, and nothing in a file can forge another.
   [[noreturn]] void fail(const std::string& path, const std::string& what) const
   {
-    throw InputError(file_ + ": " + (path.empty() ? what : path + ": " + what));
+    throw InputError(file_ + ": " +
+                     (path.empty() ? detail::printableName(what)
+                                   : detail::printableName(path) + ": " + detail::printableName(what)));
   }
 
   void expectObject(const json& v, const std::string& path) const
@@ -185,13 +253,21 @@ class Reader {
     const json* v = find(obj, key);
     return v ? string(*v, child(path, key)) : dflt;
   }
-  /// A required, non-empty name.
+  /// A required, non-empty name of printable characters.
   std::string name(const json& obj, const char* key, const std::string& path) const
   {
     const std::string p = child(path, key);
     std::string s = string(require(obj, key, path), p);
     if (s.empty()) fail(p, "name is empty");
+    printable(s, p);
     return s;
+  }
+  /// Refuses NUL and control characters (a NUL would cut a path or a message, a newline would
+  /// start a line of its own in the tables and on stderr).
+  void printable(const std::string& s, const std::string& path, const char* noun = "name") const
+  {
+    const std::string defect = detail::nameDefect(s, noun);
+    if (!defect.empty()) fail(path, defect);
   }
   template <int N> Eigen::Matrix<double, N, 1> vector(const json& v, const std::string& path) const
   {
@@ -314,7 +390,11 @@ json parseDocument(const Reader& r, const std::string& json_text)
   json doc;
   PathTracker tracker;
   try {
-    doc = json::parse(json_text, std::ref(tracker));
+    TrackingSax sax(doc, tracker);
+    json::sax_parse(json_text, &sax);
+  } catch (const TooDeep& e) {
+    r.fail(e.path, "arrays and objects nested deeper than " + std::to_string(detail::kMaxNestingDepth) +
+                       " levels (the nesting-depth limit)");
   } catch (const json::parse_error& e) {
     std::string what = e.what();
     const std::string prefix = "parse error at ";
@@ -340,6 +420,7 @@ Units readUnits(const Reader& r, const json& doc, bool urdf_robot)
   r.checkKeys(*u, "units", {"length", "angle"});
   units.length = r.string(*u, "length", "units", "m");
   if (units.length.empty()) r.fail("units.length", "length unit is empty");
+  r.printable(units.length, "units.length", "unit");
   if (const json* a = r.find(*u, "angle")) {
     const std::string s = r.string(*a, "units.angle");
     if (s == "deg")
@@ -428,6 +509,7 @@ Model readRobot(const Reader& r, const json& doc, const std::string& base_dir, d
                "give the robot either as \"robot\" (a URDF) or as \"links\" and \"joints\", not both");
       const std::string urdf = r.string(*robot, "robot");
       if (urdf.empty()) r.fail("robot", "path is empty");
+      r.printable(urdf, "robot", "path");
       std::filesystem::path p(urdf);
       if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
       builder = loadUrdfBuilder(p.string());
@@ -440,10 +522,30 @@ Model readRobot(const Reader& r, const json& doc, const std::string& base_dir, d
   }
 }
 
+/// Names to indices in a hash map, built once per section: Model::findLink and findJoint compare
+/// with every name, which made a section of n entries on a model of m names take n m steps.
+class NameIndex {
+ public:
+  template <typename V> explicit NameIndex(const V& entities)
+  {
+    index_.reserve(entities.size());
+    for (std::size_t i = 0; i < entities.size(); ++i) index_.emplace(entities[i].name, static_cast<int>(i));
+  }
+  /// The first entity of that name (as findLink / findJoint), or -1.
+  int find(const std::string& name) const
+  {
+    const auto it = index_.find(name);
+    return it == index_.end() ? -1 : it->second;
+  }
+
+ private:
+  std::unordered_map<std::string, int> index_;
+};
+
 /// A link named in "points" or "loads": in a URDF robot "ground" also names the root link.
-int findLink(const Model& m, const std::string& name, bool inline_robot)
+int findLink(const NameIndex& links, const std::string& name, bool inline_robot)
 {
-  const int l = m.findLink(name);
+  const int l = links.find(name);
   return (l < 0 && !inline_robot && name == "ground") ? 0 : l;
 }
 
@@ -453,6 +555,7 @@ std::vector<Point> readPoints(const Reader& r, const json& doc, const Model& m, 
   const json* pts = r.find(doc, "points");
   if (!pts) return points;
   r.expectArray(*pts, "points");
+  const NameIndex links(m.links);
   for (std::size_t i = 0; i < pts->size(); ++i) {
     const std::string p = child("points", i);
     const json& pt = (*pts)[i];
@@ -461,7 +564,7 @@ std::vector<Point> readPoints(const Reader& r, const json& doc, const Model& m, 
     Point point;
     point.name = r.name(pt, "name", p);
     const std::string link = r.name(pt, "link", p);
-    point.link = findLink(m, link, inline_robot);
+    point.link = findLink(links, link, inline_robot);
     if (point.link < 0) r.fail(p, "point '" + point.name + "': unknown link '" + link + "'");
     point.position = r.vector3(pt, "position", p);
     points.push_back(point);
@@ -475,6 +578,7 @@ std::vector<Load> readLoads(const Reader& r, const json& doc, const Model& m, bo
   const json* lds = r.find(doc, "loads");
   if (!lds) return loads;
   r.expectArray(*lds, "loads");
+  const NameIndex links(m.links);
   for (std::size_t i = 0; i < lds->size(); ++i) {
     const std::string p = child("loads", i);
     const json& ld = (*lds)[i];
@@ -485,7 +589,7 @@ std::vector<Load> readLoads(const Reader& r, const json& doc, const Model& m, bo
     if (frame != "base" && frame != "link")
       r.fail(child(p, "frame"), "unknown frame '" + frame + "' (expected \"base\" or \"link\")");
     Load load;
-    load.link = findLink(m, link, inline_robot);
+    load.link = findLink(links, link, inline_robot);
     if (load.link < 0) r.fail(p, "unknown link '" + link + "'");
     load.point = r.vector3(ld, "point", p);
     load.force = r.vector3(ld, "force", p);
@@ -523,10 +627,11 @@ void readDriven(const Reader& r, const json& motion, bool inline_robot, double t
   } catch (const ModelError& e) {
     rethrowModelError(r, e, inline_robot);
   }
+  const NameIndex joint_index(m.joints);
   for (std::size_t i = 0; i < driven.size(); ++i) {
     const std::string p = child("motion.driven", i);
     const json& d = driven[i];
-    const auto& jt = m.joints[static_cast<std::size_t>(m.findJoint(joints[i]))];
+    const auto& jt = m.joints[static_cast<std::size_t>(joint_index.find(joints[i]))];
     const Vector2 zero = Vector2::Zero();
     auto value = [&](const char* key, double angle) {
       const json* v = r.find(d, key);
@@ -553,9 +658,10 @@ void readEstimates(const Reader& r, const json& motion, double to_rad, RunConfig
   const json* est = r.find(motion, "estimates");
   if (!est) return;
   r.expectObject(*est, "motion.estimates");
+  const NameIndex joint_index(m.joints);
   for (auto it = est->begin(); it != est->end(); ++it) {
     const std::string p = child("motion.estimates", it.key());
-    const int j = m.findJoint(it.key());
+    const int j = joint_index.find(it.key());
     if (j < 0) r.fail(p, "unknown joint '" + it.key() + "'");
     const auto& jt = m.joints[static_cast<std::size_t>(j)];
     if (jt.type == JointType::Fixed)
@@ -576,6 +682,7 @@ void readOutput(const Reader& r, const json& doc, RunConfig& cfg)
   r.checkKeys(*o, "output", {"directory", "frame"});
   cfg.output_directory = r.string(*o, "directory", "output", "out");
   if (cfg.output_directory.empty()) r.fail("output.directory", "directory is empty");
+  r.printable(cfg.output_directory, "output.directory", "path");
   const std::string frame = r.string(*o, "frame", "output", "base");
   if (frame == "base")
     cfg.output_frame = OutputFrame::Base;
@@ -585,6 +692,14 @@ void readOutput(const Reader& r, const json& doc, RunConfig& cfg)
     r.fail("output.frame", "unknown frame '" + frame + "' (expected \"base\" or \"link\")");
 }
 
+/// A number as a message shows it ("0.001", "1e+300").
+std::string shortNumber(double x)
+{
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", x);
+  return buf;
+}
+
 SolverSettings readSolver(const Reader& r, const json& doc)
 {
   SolverSettings solver;
@@ -592,17 +707,23 @@ SolverSettings readSolver(const Reader& r, const json& doc)
   if (!s) return solver;
   r.checkKeys(*s, "solver", {"tolerance", "max_iterations", "dead_point_tolerance"});
   solver.tolerance = r.number(*s, "tolerance", "solver", solver.tolerance);
-  if (!(solver.tolerance > 0.0)) r.fail("solver.tolerance", "expected a positive number");
+  // The tolerance is on the scaled residual (translation / L, L the loop's length scale, and
+  // rotation in radians): 1e-3 is a thousandth of the loop's size and 0.06 degrees.
+  if (!(solver.tolerance > 0.0 && solver.tolerance <= detail::kMaxSolverTolerance))
+    r.fail("solver.tolerance", "expected a positive number at most " + shortNumber(detail::kMaxSolverTolerance) +
+                                   " (relative to the loop size), got " + shortNumber(solver.tolerance));
   if (const json* m = r.find(*s, "max_iterations")) {
     const long long n = r.integer(*m, "solver.max_iterations");
-    if (n < 1 || n > 100000)
-      r.fail("solver.max_iterations", "expected an integer from 1 to 100000, got " + std::to_string(n));
+    if (n < 1 || n > detail::kMaxSolverIterations)
+      r.fail("solver.max_iterations", "expected an integer from 1 to " + std::to_string(detail::kMaxSolverIterations) +
+                                          ", got " + std::to_string(n));
     solver.max_iterations = static_cast<int>(n);
   }
   solver.dead_point_tolerance =
       r.number(*s, "dead_point_tolerance", "solver", solver.dead_point_tolerance);
-  if (!(solver.dead_point_tolerance >= 0.0 && solver.dead_point_tolerance < 1.0))
-    r.fail("solver.dead_point_tolerance", "expected a number in [0, 1)");
+  if (!(solver.dead_point_tolerance > 0.0 && solver.dead_point_tolerance < 1.0))
+    r.fail("solver.dead_point_tolerance",
+           "expected a number in (0, 1), got " + shortNumber(solver.dead_point_tolerance));
   return solver;
 }
 
@@ -623,6 +744,7 @@ RunConfig parseRunConfig(const std::string& json_text, const std::string& path,
   RunConfig cfg;
   cfg.path = path;
   cfg.name = r.string(doc, "name", "", "");
+  r.printable(cfg.name, "name");
   r.description(doc, "");
   const bool inline_robot = r.find(doc, "robot") == nullptr;
   cfg.units = readUnits(r, doc, !inline_robot);  // first: every angle in the file depends on them
@@ -637,7 +759,7 @@ RunConfig parseRunConfig(const std::string& json_text, const std::string& path,
   cfg.points = readPoints(r, doc, cfg.model, inline_robot);
   cfg.loads = readLoads(r, doc, cfg.model, inline_robot);
   try {
-    checkPoints(cfg.model, cfg.points);
+    detail::checkPointsLinear(cfg.model, cfg.points);
     checkLoads(cfg.model, cfg.loads);
   } catch (const ModelError& e) {
     rethrowModelError(r, e, inline_robot);
@@ -650,13 +772,9 @@ RunConfig parseRunConfig(const std::string& json_text, const std::string& path,
 
 RunConfig loadRunConfig(const std::string& path)
 {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw InputError(path + ": cannot read the file");
+  const std::string text = detail::readInputFile(path, "the file");
   const std::string dir = std::filesystem::path(path).parent_path().string();
-  return parseRunConfig(text.str(), path, dir);
+  return parseRunConfig(text, path, dir);
 }
 
 }  // namespace mixedloop

@@ -291,7 +291,7 @@ TEST_CASE("errors name the file and the key path")
       {"angle unit", [](json& j) { j["units"]["angle"] = "grad"; }, "test.json: units.angle: unknown angle unit 'grad'"},
       {"output frame", [](json& j) { j["output"] = {{"frame", "world"}}; }, "test.json: output.frame: unknown frame 'world'"},
       {"solver iterations", [](json& j) { j["solver"] = {{"max_iterations", 0}}; },
-       "test.json: solver.max_iterations: expected an integer from 1 to 100000, got 0"},
+       "test.json: solver.max_iterations: expected an integer from 1 to 1000, got 0"},
       {"solver tolerance", [](json& j) { j["solver"] = {{"tolerance", -1}}; }, "test.json: solver.tolerance: expected a positive number"},
       {"description not a string", [](json& j) { j["joints"][0]["description"] = 3; },
        "test.json: joints[0].description: expected a string, got a number"},
