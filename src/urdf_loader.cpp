@@ -3,9 +3,12 @@
 // through a second XML pass with tinyxml2. The only translation unit that includes urdfdom.
 //
 // Order of work, so that each defect gets the clearest message:
-//   1. tinyxml2 parse: well-formedness, with the line number.
-//   2. XML pass over <joint>: supported types, and a link that is the child of two <joint>s
-//      (urdfdom silently keeps one of them and corrupts the tree).
+//   0. the file: a regular file within the input size limit (input_file.hpp).
+//   1. tinyxml2 parse: well-formedness, with the line number; the nesting depth.
+//   2. XML pass over <link> and <joint>: printable names, supported types, a link that is the
+//      child of two <joint>s (urdfdom silently keeps one of them and corrupts the tree), a cycle
+//      of parent links, and inertials whose numbers are not numbers. urdfdom gets only what it
+//      handles cleanly: it leaks the links of a cycle (shared pointers that hold each other).
 //   3. urdfdom parse with console_bridge captured: every error it logs is fatal, even where it
 //      carries on (a <mass/> without value drops the whole inertial).
 //   4. Links in file order, tree joints parents before children, then the loop elements, so that
@@ -13,6 +16,8 @@
 
 #include <mixedloop/errors.hpp>
 #include <mixedloop/io.hpp>
+
+#include "input_file.hpp"
 
 #include <console_bridge/console.h>
 #include <tinyxml2.h>
@@ -35,9 +40,10 @@
 namespace mixedloop {
 namespace {
 
+/// Control characters of the message (a name quoted in it, urdfdom's words) are written as \xNN.
 [[noreturn]] void fail(const std::string& file, const std::string& what)
 {
-  throw InputError(file + ": " + what);
+  throw InputError(file + ": " + detail::printableName(what));
 }
 
 /// What urdfdom logged during one parse.
@@ -298,14 +304,140 @@ std::string xmlErrorText(const tinyxml2::XMLDocument& doc)
   return what;
 }
 
-std::string readFile(const std::string& path)
+/// "link (line 7)" or "joint 'j2'": an element of the URDF for messages.
+std::string elementText(const tinyxml2::XMLElement* e)
 {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, "cannot open the URDF file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) fail(path, "cannot read the URDF file");
-  return ss.str();
+  const char* name = e->Attribute("name");
+  if (name && *name) return std::string(e->Name()) + " '" + name + "'";
+  return std::string(e->Name()) + " (line " + std::to_string(e->GetLineNum()) + ")";
+}
+
+/// Refuses a name attribute with control characters (&#10; in the XML is a newline).
+void checkName(const std::string& file, const tinyxml2::XMLElement* e, const char* attribute,
+               const std::string& owner)
+{
+  const char* v = e ? e->Attribute(attribute) : nullptr;
+  if (!v) return;
+  const std::string defect = detail::nameDefect(v);
+  if (!defect.empty()) fail(file, owner + ": " + attribute + ": " + defect);
+}
+
+/// The deepest nesting of elements (the root is level 1), walked without recursion; stops early
+/// past `limit`.
+int elementDepth(const tinyxml2::XMLElement* root, int limit)
+{
+  int depth = 1, deepest = 1;
+  const tinyxml2::XMLElement* e = root;
+  while (e) {
+    if (const tinyxml2::XMLElement* c = e->FirstChildElement()) {
+      e = c;
+      deepest = std::max(deepest, ++depth);
+      if (deepest > limit) return deepest;
+      continue;
+    }
+    while (e && e != root && !e->NextSiblingElement()) {
+      const tinyxml2::XMLNode* parent = e->Parent();
+      e = parent ? parent->ToElement() : nullptr;
+      --depth;
+    }
+    if (!e || e == root) break;
+    e = e->NextSiblingElement();
+  }
+  return deepest;
+}
+
+/// A finite number, the whole attribute ("1.5", " 2 "), as urdfdom reads inertials.
+bool finiteNumber(const char* text, double& x)
+{
+  char* end = nullptr;
+  errno = 0;
+  x = std::strtod(text, &end);
+  if (end == text) return false;
+  while (*end == ' ' || *end == '\t' || *end == '\n' || *end == '\r') ++end;
+  return *end == '\0' && errno != ERANGE && std::isfinite(x);
+}
+
+/// The numbers of an <inertial>: a <mass value> and the six <inertia> attributes, where given,
+/// must be finite numbers. (A <mass> without value, a missing attribute or element, are left to
+/// urdfdom, which refuses them cleanly and says so.)
+void checkInertial(const std::string& file, const tinyxml2::XMLElement* link)
+{
+  const tinyxml2::XMLElement* in = link->FirstChildElement("inertial");
+  if (!in) return;
+  const std::string owner = "link '" + attributeOrEmpty(link, "name") + "': <inertial>";
+  if (in->NextSiblingElement("inertial")) fail(file, owner + ": more than one <inertial>");
+  double x = 0;
+  if (const tinyxml2::XMLElement* m = in->FirstChildElement("mass"))
+    if (const char* v = m->Attribute("value"))
+      if (!finiteNumber(v, x))
+        fail(file, owner + ": <mass> value '" + v + "': expected a finite number");
+  if (const tinyxml2::XMLElement* i = in->FirstChildElement("inertia")) {
+    for (const char* a : {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"}) {
+      const char* v = i->Attribute(a);
+      if (v && !finiteNumber(v, x)) fail(file, owner + ": <inertia> " + a + " '" + v + "': expected a finite number");
+    }
+  }
+  if (const tinyxml2::XMLElement* o = in->FirstChildElement("origin"))
+    (void)parsePose(file, owner + ": <origin>", o);
+}
+
+/// A cycle of parent links through the <joint>s (each link's one parent joint in
+/// `parent_joint_of`, its parent link in `parent_of`): urdfdom would build it and leak it. The
+/// message names the links that the cycles cut off from the root and the joints of the first
+/// cycle.
+void checkParentCycles(const std::string& file, const std::vector<std::string>& link_order,
+                       const std::map<std::string, std::string>& parent_joint_of,
+                       const std::map<std::string, std::string>& parent_of)
+{
+  enum State { Unknown, OnWalk, Rooted, Lost };
+  std::map<std::string, State> state;
+  std::string cycle;  // "joints 'j2', 'j3' form a cycle of parent links ('b' -> 'c' -> 'b')"
+  for (const auto& start : link_order) {
+    std::vector<std::string> walk;
+    std::string l = start;
+    State end = Rooted;
+    while (true) {
+      State& st = state[l];
+      if (st == Rooted || st == Lost) {
+        end = st;
+        break;
+      }
+      if (st == OnWalk) {
+        end = Lost;
+        if (cycle.empty()) {
+          std::string links = "'" + l + "'", joints;
+          for (auto it = std::find(walk.begin(), walk.end(), l); it != walk.end(); ++it) {
+            joints += (joints.empty() ? "'" : ", '") + parent_joint_of.at(*it) + "'";
+            links += " -> '" + parent_of.at(*it) + "'";
+          }
+          const bool one = joints.find(',') == std::string::npos;
+          cycle = (one ? "joint " : "joints ") + joints + (one ? " forms" : " form") +
+                  " a cycle of parent links (" + links + ")";
+        }
+        break;
+      }
+      st = OnWalk;
+      walk.push_back(l);
+      const auto p = parent_of.find(l);
+      if (p == parent_of.end()) break;  // a link without a parent joint: a root
+      l = p->second;
+    }
+    for (const auto& w : walk) state[w] = end;
+  }
+  if (cycle.empty()) return;
+  std::string lost, roots;
+  int nroots = 0;
+  for (const auto& l : link_order) {
+    if (state[l] == Lost) lost += (lost.empty() ? "'" : ", '") + l + "'";
+    if (!parent_of.count(l)) {
+      roots = l;
+      ++nroots;
+    }
+  }
+  const std::string tail = ": the <joint>s of a URDF must form a tree; declare a loop-closing joint as <loop>";
+  if (nroots == 1)
+    fail(file, "not connected to the root link '" + roots + "' through <joint>s: " + lost + " (" + cycle + ")" + tail);
+  fail(file, cycle + tail);
 }
 
 }  // namespace
@@ -313,11 +445,15 @@ std::string readFile(const std::string& path)
 ModelBuilder loadUrdfBuilder(const std::string& urdf_path)
 {
   const std::string& file = urdf_path;
-  const std::string text = readFile(file);
+  const std::string text = detail::readInputFile(file, "the URDF file");
 
   // 1. Well-formedness, with a line number (urdfdom would only say that <robot> is missing).
   tinyxml2::XMLDocument doc;
-  if (doc.Parse(text.c_str(), text.size()) != tinyxml2::XML_SUCCESS)
+  if (doc.Parse(text.c_str(), text.size()) == tinyxml2::XML_ELEMENT_DEPTH_EXCEEDED)
+    fail(file, "XML elements nested deeper than " + std::to_string(TINYXML2_MAX_ELEMENT_DEPTH) +
+                   " levels (line " + std::to_string(doc.ErrorLineNum()) + "; the nesting-depth limit is " +
+                   std::to_string(detail::kMaxNestingDepth) + ")");
+  if (doc.Error())
     fail(file, "not well-formed XML" +
                    (doc.ErrorLineNum() > 0 ? " (line " + std::to_string(doc.ErrorLineNum()) + ")"
                                            : std::string()) +
@@ -326,10 +462,20 @@ ModelBuilder loadUrdfBuilder(const std::string& urdf_path)
   if (!robot || std::string(robot->Name()) != "robot")
     fail(file, "expected a <robot> root element, found <" +
                    std::string(robot ? robot->Name() : "") + ">");
+  if (elementDepth(robot, detail::kMaxNestingDepth) > detail::kMaxNestingDepth)
+    fail(file, "XML elements nested deeper than " + std::to_string(detail::kMaxNestingDepth) +
+                   " levels (the nesting-depth limit)");
+  checkName(file, robot, "name", "robot");
+  for (const tinyxml2::XMLElement* e = robot->FirstChildElement(); e; e = e->NextSiblingElement()) {
+    checkName(file, e, "name", std::string(e->Name()) + " (line " + std::to_string(e->GetLineNum()) + ")");
+    for (const char* side : {"parent", "child", "predecessor", "successor", "link1", "link2"})
+      checkName(file, e->FirstChildElement(side), "link", elementText(e) + ": <" + side + ">");
+  }
 
   // 2. <joint>s as written, in file order: types, and links with two parent joints.
   std::vector<std::string> joint_order;
   std::map<std::string, std::string> parent_joint_of;  // child link -> first joint naming it
+  std::map<std::string, std::string> parent_of;        // child link -> that joint's parent link
   for (const tinyxml2::XMLElement* e = robot->FirstChildElement("joint"); e;
        e = e->NextSiblingElement("joint")) {
     const std::string name = attributeOrEmpty(e, "name");
@@ -348,18 +494,23 @@ ModelBuilder loadUrdfBuilder(const std::string& urdf_path)
         fail(file, "link '" + child + "' is the child of joints '" + it->second + "' and '" +
                        name + "': declare the loop-closing one as <loop>");
       parent_joint_of[child] = name;
+      const std::string parent = attributeOrEmpty(e->FirstChildElement("parent"), "link");
+      if (!parent.empty()) parent_of[child] = parent;
     }
     joint_order.push_back(name);
   }
   std::vector<std::string> link_order;
   for (const tinyxml2::XMLElement* e = robot->FirstChildElement("link"); e;
-       e = e->NextSiblingElement("link"))
+       e = e->NextSiblingElement("link")) {
     link_order.push_back(attributeOrEmpty(e, "name"));
+    checkInertial(file, e);
+  }
   if (!link_order.empty() &&
       std::all_of(link_order.begin(), link_order.end(),
                   [&](const std::string& l) { return parent_joint_of.count(l) > 0; }))
     fail(file, "no root link: every link is the child of a <joint>, so a <joint> closes a loop "
                "into the root: declare the loop-closing one as <loop>");
+  checkParentCycles(file, link_order, parent_joint_of, parent_of);
 
   // 3. urdfdom, every error it logs fatal.
   urdf::ModelInterfaceSharedPtr model;
