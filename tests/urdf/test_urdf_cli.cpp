@@ -41,6 +41,18 @@ const std::map<std::string, std::vector<std::string>> kExpected = {
     {"urdf_non_finite", {"loop 'j4': successor origin: xyz '-2 1e999 0': numbers must be finite"}},
     {"urdf_not_connected",
      {"not connected to the root link 'base' through <joint>s: 'coupler', 'rocker'"}},
+    // Refused by the project's own XML pass before urdfdom sees them (README "Bounded inputs").
+    {"urdf_joint_cycle",
+     {"not connected to the root link 'base' through <joint>s: 'coupler', 'rocker', 'slider'",
+      "joints 'j6', 'j5', 'j3' form a cycle of parent links ('coupler' -> 'slider' -> 'rocker' -> 'coupler')"}},
+    {"urdf_self_parent",
+     {"not connected to the root link 'base' through <joint>s: 'coupler', 'rocker'",
+      "joint 'j2' forms a cycle of parent links ('coupler' -> 'coupler')"}},
+    {"urdf_mass_not_number", {"link 'coupler': <inertial>: <mass> value '1.5kg': expected a finite number"}},
+    {"urdf_inertia_not_number", {"link 'coupler': <inertial>: <inertia> ixx '0,01': expected a finite number"}},
+    {"urdf_name_newline",
+     {"link (line 6): name: name 'cou\\x0apler' contains a control character (0x0a at byte 3)"}},
+    {"urdf_nesting_too_deep", {"XML elements nested deeper than 64 levels (the nesting-depth limit)"}},
 };
 
 std::string outRoot()
