@@ -2,6 +2,7 @@
 
 #include <mixedloop/sweep.hpp>
 
+#include "input_file.hpp"
 #include "run_loop.hpp"
 
 #include <nlohmann/json.hpp>
@@ -400,12 +401,8 @@ SweepResult runSweep(const std::string& json_text, const std::string& path,
 
 SweepResult runSweep(const std::string& config_path, const SweepSpec& spec)
 {
-  std::ifstream in(config_path, std::ios::binary);
-  if (!in) throw InputError(config_path + ": cannot open the file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw InputError(config_path + ": cannot read the file");
-  return runSweep(text.str(), config_path, std::filesystem::path(config_path).parent_path().string(), spec);
+  const std::string text = detail::readInputFile(config_path, "the file");  // bounded, as loadRunConfig
+  return runSweep(text, config_path, std::filesystem::path(config_path).parent_path().string(), spec);
 }
 
 }  // namespace mixedloop

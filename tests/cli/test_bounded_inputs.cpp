@@ -22,6 +22,7 @@
 
 #include <mixedloop/io.hpp>
 #include <mixedloop/run_arrays.hpp>
+#include <mixedloop/sweep.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -358,6 +359,9 @@ TEST_CASE("/dev/zero, a FIFO and a directory as CONFIG and as robot: exit 3 at o
   // The library refuses them the same way (the FIFO without blocking: no writer ever opens it).
   CHECK_THROWS_WITH(loadRunConfig(fifo), fifo + ": not a regular file (a FIFO)");
   CHECK_THROWS_WITH(loadUrdfBuilder("/dev/zero"), "/dev/zero: not a regular file (a character device)");
+  SweepSpec spec;
+  spec.parameters.push_back(SweepParameter{"motion.driven[0].velocity", {1.0, 2.0}});
+  CHECK_THROWS_WITH(runSweep(fifo, spec), fifo + ": not a regular file (a FIFO)");
 }
 
 TEST_CASE("the input size limit: 64 MiB by default, MIXEDLOOP_MAX_INPUT_SIZE to change it")
