@@ -89,9 +89,13 @@ struct RunOutcome {
   /// Non-zero if the run was stopped between two steps by the stop flag (its value: the CLI's
   /// SIGINT / SIGTERM handlers store the signal number); failed_step is then the step not run.
   int stop_signal = 0;
+  /// The first result of the failed step that is not finite ("reactions of joint 'j2'"), when the
+  /// inputs overflow double precision; empty otherwise (`failure` is then Ok).
+  std::string non_finite;
   bool ok() const
   {
-    return failure.status == SolveStatus::Ok && mobility.kind == MobilityReport::Kind::Ok && stop_signal == 0;
+    return failure.status == SolveStatus::Ok && non_finite.empty() &&
+           mobility.kind == MobilityReport::Kind::Ok && stop_signal == 0;
   }
 };
 
@@ -103,7 +107,8 @@ struct RunOutcome {
 /// Throws std::invalid_argument for a configuration whose parts do not fit together (a hand-made
 /// RunConfig: sizes, a task of another model, names out of range).
 /// A mobility failure throws InputError (invalid input) before anything is written; a numerical
-/// failure stops the run, keeps the complete steps before it and is reported in the outcome.
+/// failure (no closure, a dead point, a result that is not finite) stops the run, keeps the
+/// complete steps before it and is reported in the outcome.
 /// `stop`, if given, is read between steps (a relaxed load, async-signal-safe to set): non-zero
 /// stops the run before the next step as a numerical failure does, with `stop_signal` set to its
 /// value; set before the tables are opened, nothing is written. An output that cannot be written
