@@ -10,6 +10,8 @@ find_package(nanobind CONFIG REQUIRED)
 # slower than the same code in the C++ benchmarks (bench/python/step_loop.py).
 nanobind_add_module(_core NB_STATIC NOMINSIZE src/core.cpp)
 target_link_libraries(_core PRIVATE mixedloop::mixedloop)
+# The bounded file reader of mixedloop_io (src/input_file.hpp), for read_config_text.
+target_include_directories(_core PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # In a folder named as the package, so that the stub generator imports it as mixedloop._core.
 set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/stubpath/mixedloop)
 

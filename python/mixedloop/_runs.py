@@ -24,16 +24,20 @@ _STATUS = {
 
 
 class NumericalError(RuntimeError):
-    """A run stopped on a step whose loops did not close (a dead point, no convergence).
+    """A run stopped on a step whose loops did not close (a dead point, no convergence) or whose
+    results are not finite (the inputs overflow double precision).
 
-    ``step`` is the failed step, ``status`` the SolveStatus, ``result`` the RunResult with the
-    steps completed before it; ``str()`` is the message ``mlrobot run`` prints.
+    ``step`` is the failed step, ``status`` the SolveStatus (OK when the loops closed but a result
+    is not finite), ``quantity`` the first result that is not finite ("" otherwise), ``result``
+    the RunResult with the steps completed before it; ``str()`` is the message ``mlrobot run``
+    prints.
     """
 
-    def __init__(self, message: str, step: int, status, result: "RunResult"):
+    def __init__(self, message: str, step: int, status, result: "RunResult", quantity: str = ""):
         super().__init__(message)
         self.step = step
         self.status = status
+        self.quantity = quantity
         self.result = result
 
 
@@ -60,7 +64,7 @@ def run(config, keep: Iterable[str] = (), check: bool = True) -> RunResult:
     result = _run_result(arrays, c, keep)
     out = arrays.outcome
     if check and not out.ok:
-        raise NumericalError(result.outcome.message, out.failed_step, out.failure.status, result)
+        raise NumericalError(result.outcome.message, out.failed_step, out.failure.status, result, out.non_finite)
     return result
 
 
@@ -125,11 +129,7 @@ def _config_text(config, base_dir: Optional[PathLike]) -> Tuple[str, str, str]:
         return json.dumps(config), "<config>", os.fspath(base_dir) if base_dir is not None else os.getcwd()
     if isinstance(config, (str, os.PathLike)):
         path = os.fspath(config)
-        try:
-            with open(path, encoding="utf-8") as f:
-                text = f.read()
-        except OSError as e:
-            raise _core.InputError(f"{path}: cannot read the file: {e.strerror}") from None
+        text = _core.read_config_text(path)  # bounded as load_config reads: a regular file, a size limit
         directory = os.fspath(base_dir) if base_dir is not None else os.path.dirname(path)
         return text, path, directory
     raise TypeError(f"expected the path of a run configuration or its JSON object, got {type(config).__name__}")

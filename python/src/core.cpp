@@ -12,6 +12,7 @@
 //   std::invalid_argument (the argument checks) -> ValueError, with the C++ messages unchanged.
 
 #include <mixedloop/io.hpp>
+#include "input_file.hpp"  // src/: the bounded reader of the files a run reads
 #include <mixedloop/run_arrays.hpp>
 #include <mixedloop/sweep.hpp>
 #include <mixedloop/table_values.hpp>
@@ -715,6 +716,11 @@ NB_MODULE(_core, m)
   m.def("load_config", &loadRunConfig, "path"_a,
         "Reads and validates a run configuration (JSON, 'mlrobot': 1). Raises InputError "
         "('FILE: element: what', the CLI's message).");
+  m.def(
+      "read_config_text",
+      [](const std::string& path) { return detail::readInputFile(path, "the file"); }, "path"_a,
+      "The text of a run configuration, read as load_config reads it: a regular file of at most "
+      "$MIXEDLOOP_MAX_INPUT_SIZE bytes (64 MiB by default); InputError otherwise.");
   m.def("parse_config", &parseRunConfig, "json_text"_a, "path"_a, "base_dir"_a,
         "The same from JSON text; `path` names it in messages, `base_dir` resolves `robot`.");
   m.def("load_urdf", &loadUrdfModel, "path"_a,

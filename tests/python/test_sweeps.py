@@ -137,5 +137,11 @@ def test_bad_sweeps_are_refused_with_the_parameter_named(thesis):
         ml.sweep(path, {"links[0].mass": [1.0, 2.0], "links[1].mass": [1.0]}, combination="zip")
     with pytest.raises(ValueError, match="expected 'grid' or 'zip'"):
         ml.sweep(path, {"links[0].mass": [1.0]}, combination="product")
-    with pytest.raises(ml.InputError, match="cannot read the file"):
+    with pytest.raises(ml.InputError, match="cannot open the file"):
         ml.sweep(str(path) + ".missing", {"links[0].mass": [1.0]})
+
+
+def test_a_sweep_reads_its_file_as_load_config_does(tmp_path):
+    """A directory (or a FIFO, a device) is refused at once, not read."""
+    with pytest.raises(ml.InputError, match=r"not a regular file \(a directory\)"):
+        ml.sweep(tmp_path, {"links[0].mass": [1.0]})
