@@ -115,6 +115,14 @@ class Outcome:
         return self.status == "ok"
 
 
+def _kept_table(self, name: str) -> Table:
+    """result[name]: the kept table of that name (KeyError naming the kept ones)."""
+    try:
+        return self.tables[name]
+    except KeyError:
+        raise KeyError(f"no table {name!r} kept (kept: {', '.join(self.tables)})") from None
+
+
 @dataclass
 class RunResult:
     """A run kept in memory: its outcome and its tables (by name: joints, points, links,
@@ -124,11 +132,7 @@ class RunResult:
     steps: int
     tables: Dict[str, Table] = field(default_factory=dict)
 
-    def __getitem__(self, name: str) -> Table:
-        try:
-            return self.tables[name]
-        except KeyError:
-            raise KeyError(f"no table {name!r} kept (kept: {', '.join(self.tables)})") from None
+    __getitem__ = _kept_table
 
     def frame(self, name: str):
         """The table ``name`` as a pandas DataFrame with the CSV file's columns."""
@@ -160,11 +164,7 @@ class SweepResult:
         """Per variant: whether it completed every step."""
         return np.array([o.ok for o in self.outcomes], dtype=bool)
 
-    def __getitem__(self, name: str) -> Table:
-        try:
-            return self.tables[name]
-        except KeyError:
-            raise KeyError(f"no table {name!r} kept (kept: {', '.join(self.tables)})") from None
+    __getitem__ = _kept_table
 
     def frame(self, name: str):
         """The stacked table as one DataFrame: ``variant``, one column per parameter, then the
