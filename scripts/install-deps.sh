@@ -16,6 +16,8 @@ packages=(
   valgrind               # benchmarks: instruction counts
   python3-venv           # the Python package's virtual environment (scripts/test.sh)
   python3-dev            # the Python package: headers of its extension module
+  clang                  # scripts/fuzz.sh: libFuzzer harnesses need clang (-fsanitize=fuzzer)
+  libclang-rt-14-dev     # scripts/fuzz.sh: clang's libFuzzer, ASan and UBSan runtimes
 )
 missing=()
 for p in "${packages[@]}"; do
