@@ -310,10 +310,9 @@ std::string readFile(const std::string& path)
 
 }  // namespace
 
-ModelBuilder loadUrdfBuilder(const std::string& urdf_path)
+ModelBuilder parseUrdfBuilder(const std::string& text, const std::string& urdf_path)
 {
   const std::string& file = urdf_path;
-  const std::string text = readFile(file);
 
   // 1. Well-formedness, with a line number (urdfdom would only say that <robot> is missing).
   tinyxml2::XMLDocument doc;
@@ -468,6 +467,22 @@ ModelBuilder loadUrdfBuilder(const std::string& urdf_path)
 Model loadUrdfModel(const std::string& urdf_path)
 {
   const ModelBuilder builder = loadUrdfBuilder(urdf_path);
+  try {
+    return builder.build();
+  } catch (const ModelError& e) {
+    throw InputError(urdf_path + ": " + e.what());
+  }
+}
+
+// The reading of a file and the parsing of its text, apart (the fuzz targets parse text).
+ModelBuilder loadUrdfBuilder(const std::string& urdf_path)
+{
+  return parseUrdfBuilder(readFile(urdf_path), urdf_path);
+}
+
+Model parseUrdfModel(const std::string& urdf_text, const std::string& urdf_path)
+{
+  const ModelBuilder builder = parseUrdfBuilder(urdf_text, urdf_path);
   try {
     return builder.build();
   } catch (const ModelError& e) {

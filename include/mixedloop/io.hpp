@@ -55,6 +55,10 @@ ModelBuilder loadUrdfBuilder(const std::string& urdf_path);
 /// Reads a URDF robot into a Model. Throws InputError naming the file and element.
 Model loadUrdfModel(const std::string& urdf_path);
 
+/// The same two from URDF text; `urdf_path` names the file in messages (nothing is read).
+ModelBuilder parseUrdfBuilder(const std::string& urdf_text, const std::string& urdf_path);
+Model parseUrdfModel(const std::string& urdf_text, const std::string& urdf_path);
+
 /// The mobility check of DESIGN.md section 2 at the start of the run: the loops are first closed
 /// from the estimates with the step-1 driven values, then the ranks are taken where the closure
 /// ended. `message` (if given) receives "ok" or what is wrong, naming the loops, the numbers of
