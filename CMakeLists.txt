@@ -21,6 +21,18 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES AND PROJECT_IS_TOP_LEV
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# libFuzzer targets in fuzz/ (scripts/fuzz.sh): clang only, in a build directory of their own,
+# since every translation unit of that build gets ASan, UBSan and the fuzzer's instrumentation.
+option(MIXEDLOOP_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments the whole build)" OFF)
+if(MIXEDLOOP_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MIXEDLOOP_BUILD_FUZZ needs clang (-fsanitize=fuzzer), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 include(GNUInstallDirs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
@@ -69,6 +81,13 @@ endif()
 if(MIXEDLOOP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(MIXEDLOOP_BUILD_FUZZ)
+  if(NOT MIXEDLOOP_BUILD_IO)
+    message(FATAL_ERROR "MIXEDLOOP_BUILD_FUZZ needs MIXEDLOOP_BUILD_IO")
+  endif()
+  add_subdirectory(fuzz)
 endif()
 
 if(MIXEDLOOP_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
