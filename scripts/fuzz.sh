@@ -38,7 +38,7 @@ cmake --build "$build" -j "${JOBS:-$(nproc)}" --target "${targets[@]}"
 seeds=$build/seeds
 rm -rf "$seeds"
 mkdir -p "$seeds/fuzz_config_json" "$seeds/fuzz_urdf" "$seeds/fuzz_run"
-copy_seeds() {  # DIR PATTERN FILES...: copies FILES to DIR, named by their path (a/b.json -> a_b.json)
+copy_seeds() {  # DIR FILES...: copies FILES into DIR, named by their path (a/b.json -> a_b.json)
   local dir=$1; shift
   for f in "$@"; do cp "$f" "$dir/$(echo "$f" | tr / _)"; done
 }
