@@ -119,10 +119,18 @@ class RunHarness {
   /// `four_bar_path`: data/examples/four_bar.json. Throws std::runtime_error if it cannot be read.
   explicit RunHarness(const std::string& four_bar_path) : base_(readBase(four_bar_path)) {}
 
+  /// How an input ended, for statistics of a corpus.
+  enum class Ending { Finding, RefusedByReader, RefusedByMobility, Complete, NumericalFailure };
+
   /// With `check_finite`, every number of a complete step must be finite (issue 15: finite inputs
   /// that overflow gave NaN or inf tables with exit 0, until the run checks its results).
-  std::string check(const std::uint8_t* data, std::size_t size, bool check_finite = false) const
+  /// `ending`, if given, receives how the input ended.
+  std::string check(const std::uint8_t* data, std::size_t size, bool check_finite = false,
+                    Ending* ending = nullptr) const
   {
+    Ending unused;
+    Ending& end = ending ? *ending : unused;
+    end = Ending::Finding;
     ByteReader in(data, size);
     nlohmann::json doc = base_;
     auto set = [&](nlohmann::json& slot) {
@@ -155,6 +163,7 @@ class RunHarness {
     try {
       config = parseRunConfig(doc.dump(), "fuzz_run.json", "");
     } catch (const InputError&) {
+      end = Ending::RefusedByReader;
       return {};  // a value out of its bounds (a negative mass, a zero tolerance)
     } catch (const std::exception& e) {
       return unexpected("parseRunConfig", e);
@@ -163,13 +172,16 @@ class RunHarness {
     try {
       run = runInMemory(config);
     } catch (const InputError&) {
+      end = Ending::RefusedByMobility;
       return {};  // mobility at step 1: an under- or over-determined loop
     } catch (const std::exception& e) {
       return unexpected("runInMemory", e);
     } catch (...) {
       return "runInMemory: an exception that is not a std::exception";
     }
-    return checkOutcome(config, run, check_finite);
+    std::string finding = checkOutcome(config, run, check_finite);
+    if (finding.empty()) end = run.outcome.ok() ? Ending::Complete : Ending::NumericalFailure;
+    return finding;
   }
 
   const nlohmann::json& base() const { return base_; }
