@@ -45,7 +45,8 @@ copy_seeds() {  # DIR FILES...: copies FILES into DIR, named by their path (a/b.
 copy_seeds "$seeds/fuzz_config_json" $(find data tests -name '*.json' | sort)
 copy_seeds "$seeds/fuzz_urdf" $(find data tests -name '*.urdf' | sort)
 
-# urdfdom leaks on some URDFs it rejects (fuzz/lsan.supp names its frames); leak detection stays on.
+# urdfdom leaks on a URDF with a cycle of joints (fuzz/lsan.supp names its frames); leak detection
+# stays on for everything else.
 export LSAN_OPTIONS="suppressions=$root/fuzz/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
 failed=()
