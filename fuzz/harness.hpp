@@ -122,11 +122,9 @@ class RunHarness {
   /// How an input ended, for statistics of a corpus.
   enum class Ending { Finding, RefusedByReader, RefusedByMobility, Complete, NumericalFailure };
 
-  /// With `check_finite`, every number of a complete step must be finite (issue 15: finite inputs
-  /// that overflow gave NaN or inf tables with exit 0, until the run checks its results).
-  /// `ending`, if given, receives how the input ended.
-  std::string check(const std::uint8_t* data, std::size_t size, bool check_finite = false,
-                    Ending* ending = nullptr) const
+  /// Every number of a complete step must be finite (a run stops at a step whose results are
+  /// not). `ending`, if given, receives how the input ended.
+  std::string check(const std::uint8_t* data, std::size_t size, Ending* ending = nullptr) const
   {
     Ending unused;
     Ending& end = ending ? *ending : unused;
@@ -179,7 +177,7 @@ class RunHarness {
     } catch (...) {
       return "runInMemory: an exception that is not a std::exception";
     }
-    std::string finding = checkOutcome(config, run, check_finite);
+    std::string finding = checkOutcome(config, run);
     if (finding.empty()) end = run.outcome.ok() ? Ending::Complete : Ending::NumericalFailure;
     return finding;
   }
@@ -206,7 +204,7 @@ class RunHarness {
     return doc;
   }
 
-  static std::string checkOutcome(const RunConfig& config, const RunArrays& run, bool check_finite)
+  static std::string checkOutcome(const RunConfig& config, const RunArrays& run)
   {
     const RunOutcome& o = run.outcome;
     if (o.steps_completed < 0 || o.steps_completed > config.steps)
@@ -230,7 +228,6 @@ class RunHarness {
       if (t.values.size() != per_step * static_cast<std::size_t>(t.steps))
         return std::string(tableName(t.layout.table)) + ": " + std::to_string(t.values.size()) +
                " values for " + std::to_string(t.steps) + " steps";
-      if (!check_finite) continue;
       for (std::size_t i = 0; i < t.values.size(); ++i)
         if (t.layout.present[i % per_step] && !std::isfinite(t.values[i]))
           return std::string(tableName(t.layout.table)) + ": step " +
@@ -243,15 +240,6 @@ class RunHarness {
 
   nlohmann::json base_;
 };
-
-/// The environment variable that turns on RunHarness's finiteness check in the fuzz target.
-constexpr const char* kCheckFiniteVariable = "MIXEDLOOP_FUZZ_CHECK_FINITE";
-
-inline bool checkFiniteFromEnvironment()
-{
-  const char* v = std::getenv(kCheckFiniteVariable);
-  return v && std::strcmp(v, "0") != 0 && *v != '\0';
-}
 
 /// Prints a finding and aborts, so that libFuzzer records the input as a crash.
 [[noreturn]] inline void report(const char* target, const std::string& finding)

@@ -98,7 +98,7 @@ TEST_CASE("fuzz_run: the unchanged configuration, fixed inputs and the regressio
     CHECK(run.outcome.steps_completed == config.steps);
   }
   // An empty input: 1 step (steps = 1 + 0), every number kept (selector 0), finite tables.
-  CHECK(harness.check(nullptr, 0, true) == "");
+  CHECK(harness.check(nullptr, 0) == "");
   // Fixed byte patterns: all selectors 1, 2, 3 (perturbed, in [-1e3, 1e3], any double).
   for (std::uint8_t selector : {1, 2, 3}) {
     std::vector<std::uint8_t> in(1024);
