@@ -36,9 +36,8 @@ for t in "${tests[@]}"; do
 done
 cmake --build "$build" -j "${JOBS:-$(nproc)}" --target "${targets[@]}"
 
-# urdfdom leaks on a URDF with a cycle of joints (fuzz/lsan.supp names its frames); leak detection
-# stays on for everything else. The tests' mlrobot processes inherit these settings.
+# Leak detection on, with no suppression: the URDF reader's own pass refuses what urdfdom leaks on
+# (a cycle of joints) before urdfdom sees it. The tests' mlrobot processes inherit these settings.
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
-export LSAN_OPTIONS="suppressions=$root/fuzz/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
 ctest --test-dir "$build" --output-on-failure -j "${JOBS:-$(nproc)}" -R "^(${regex})\$"
