@@ -139,13 +139,16 @@ bool finite(const Transform& t) { return t.matrix().allFinite(); }
 /// are: every number the step tables take from it (joint values, efforts and reactions, link
 /// placements and rates, point states, the self-checks). One pass, no allocation unless one is
 /// found; in the order of the tables, so that the name is the first bad column a user would see.
+/// Angles are checked in the tables' unit (`angle_factor` per radian): a finite angle in radians
+/// can overflow when written in degrees.
 std::string nonFiniteQuantity(const Model& model, const std::vector<Point>& points, const Data& data,
                               const VectorX& q, const VectorX& qd, const VectorX& qdd,
-                              const DynamicsReport& dynamics)
+                              const DynamicsReport& dynamics, double angle_factor)
 {
   for (const auto* values : {&q, &qd, &qdd}) {
     for (int v = 0; v < model.nv(); ++v) {
-      if (finite((*values)[v])) continue;
+      const bool angle = values == &q && model.variables[static_cast<std::size_t>(v)].kind == VariableKind::Theta;
+      if (finite(angle ? (*values)[v] * angle_factor : (*values)[v])) continue;
       const char* what = values == &q ? "position" : values == &qd ? "velocity" : "acceleration";
       return std::string(what) + " of joint " + variableName(model, v);
     }
@@ -306,7 +309,8 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
     }
     computeDynamics(model, task, data, run.loads);
     const DynamicsReport dynamics = checkDynamics(model, task, data, qd, run.loads);
-    const std::string bad = nonFiniteQuantity(model, config.points, data, q, qd, qdd, dynamics);
+    const std::string bad =
+        nonFiniteQuantity(model, config.points, data, q, qd, qdd, dynamics, 1.0 / config.units.toRadians());
     if (!bad.empty()) {
       outcome.failed_step = step;
       outcome.non_finite = bad;
