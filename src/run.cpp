@@ -268,9 +268,7 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
       if (s != 0) {
         outcome.stop_signal = s;
         outcome.failed_step = step;
-        outcome.message = stopText(s, step) + (step > 1 ? "; steps 1-" + std::to_string(step - 1) +
-                                                              " are complete in the tables"
-                                                        : std::string("; no step is complete"));
+        outcome.message = stopText(s, step) + completeText(step);
         break;
       }
     }
