@@ -759,7 +759,7 @@ RunConfig parseRunConfig(const std::string& json_text, const std::string& path,
   cfg.points = readPoints(r, doc, cfg.model, inline_robot);
   cfg.loads = readLoads(r, doc, cfg.model, inline_robot);
   try {
-    detail::checkPointsLinear(cfg.model, cfg.points);
+    checkPoints(cfg.model, cfg.points);
     checkLoads(cfg.model, cfg.loads);
   } catch (const ModelError& e) {
     rethrowModelError(r, e, inline_robot);

@@ -68,14 +68,14 @@ void computeTreePointJacobian(const ModelTpl<S>& model, const DataTpl<S>& data, 
   detail::checkShape("computeTreePointJacobian", "J", J.rows(), J.cols(), 3, model.nv());
   J.setZero();
   const Vector3Tpl<S> x = data.oMi[static_cast<std::size_t>(link)] * position;
-  for (int tj : model.links[static_cast<std::size_t>(link)].supports) {
+  forEachSupportingJoint(model, link, [&](int tj) {
     const auto& jt = model.joints[static_cast<std::size_t>(tj)];
     for (int var : {jt.var_theta, jt.var_s})
       if (var >= 0) {
         const Vector6Tpl<S>& xi = data.axis[static_cast<std::size_t>(var)];
         J.col(var) = xi.template head<3>() + xi.template tail<3>().cross(x);
       }
-  }
+  });
 }
 
 /// J_frame_q (6 x nv): the velocity of the origin of `link`'s frame and the link's angular
@@ -93,7 +93,7 @@ void computeTreeFrameJacobian(const ModelTpl<S>& model, const DataTpl<S>& data, 
   const Vector3Tpl<S> o = oMl.translation();
   const Matrix3Tpl<S> rt = frame == ReferenceFrame::Link ? Matrix3Tpl<S>(oMl.linear().transpose())
                                                          : Matrix3Tpl<S>::Identity();
-  for (int tj : model.links[static_cast<std::size_t>(link)].supports) {
+  forEachSupportingJoint(model, link, [&](int tj) {
     const auto& jt = model.joints[static_cast<std::size_t>(tj)];
     for (int var : {jt.var_theta, jt.var_s})
       if (var >= 0) {
@@ -101,7 +101,7 @@ void computeTreeFrameJacobian(const ModelTpl<S>& model, const DataTpl<S>& data, 
         J.col(var).template head<3>() = rt * (xi.template head<3>() + xi.template tail<3>().cross(o));
         J.col(var).template tail<3>() = rt * xi.template tail<3>();
       }
-  }
+  });
 }
 
 /// J_point_d (3 x nd): the velocity of a point of `link` (base frame) from the rates of the

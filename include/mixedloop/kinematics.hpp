@@ -8,6 +8,8 @@
 #include <mixedloop/errors.hpp>
 
 #include <string>
+#include <string_view>
+#include <unordered_set>
 
 
 namespace mixedloop {
@@ -249,13 +251,14 @@ PointStateTpl<S> pointState(const ModelTpl<S>& model, const DataTpl<S>& data, in
 /// positions. Throws ModelError(Entity::Point, i) naming point i.
 template <typename S> void checkPoints(const ModelTpl<S>& model, const std::vector<PointTpl<S>>& points)
 {
+  std::unordered_set<std::string_view> names;  // linear in the number of points
+  names.reserve(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     const auto& p = points[i];
     const int index = static_cast<int>(i);
     if (p.name.empty()) detail::throwModelError(Entity::Point, index, "point name is empty");
-    for (std::size_t k = 0; k < i; ++k)
-      if (points[k].name == p.name)
-        detail::throwModelError(Entity::Point, index, "duplicate point name '" + p.name + "'");
+    if (!names.insert(p.name).second)
+      detail::throwModelError(Entity::Point, index, "duplicate point name '" + p.name + "'");
     if (p.link < 0 || p.link >= model.nlinks())
       detail::throwModelError(Entity::Point, index, "point '" + p.name + "': no link " + std::to_string(p.link));
     if (!p.position.allFinite())

@@ -1,8 +1,8 @@
 #pragma once
 // The mechanism: links and their inertias, joints and their placements, gravity, the spanning tree
 // from ground, the cut joints and their loops, and every topological fact derived from them
-// (supports, the joints of each link, the loops through each joint and with which sign, each
-// loop's length scale). Nothing here says which joints are driven: that is a task
+// (the joints of each link, the loops through each joint and with which sign, each loop's length
+// scale, the index of every name). Nothing here says which joints are driven: that is a task
 // (ActuationTpl, actuation.hpp), and one Model may serve any number of them.
 //
 // Built once by ModelBuilderTpl (or by the JSON and URDF loaders through it), immutable after
@@ -13,6 +13,7 @@
 #include <atomic>
 #include <cstdint>
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -52,13 +53,12 @@ template <typename S> struct LinkTpl {
   InertiaTpl<S> inertia;
   int tree_joint = -1;  ///< the joint that places this link in the spanning tree (-1: ground)
   int depth = 0;        ///< number of tree joints between ground and this link
-  std::vector<int> supports;       ///< tree joints from ground to this link, in that order
   std::vector<int> child_joints;   ///< joints of which this link is the child (tree and cut)
   std::vector<int> parent_joints;  ///< joints of which this link is the parent (tree and cut)
 
   template <typename T> LinkTpl<T> cast() const
   {
-    return {name, inertia.template cast<T>(), tree_joint, depth, supports, child_joints, parent_joints};
+    return {name, inertia.template cast<T>(), tree_joint, depth, child_joints, parent_joints};
   }
 };
 
@@ -153,6 +153,10 @@ template <typename S> struct ModelTpl {
   std::vector<int> tree_order;      ///< tree joints, every parent before its children
   std::vector<Variable> variables;  ///< the entries of q
   std::vector<LoopTpl<S>> loops;
+  /// Name to index, for links and for joints (built with the Model: the lookups of a loader or a
+  /// task stay linear in the size of the robot).
+  std::unordered_map<std::string, int> link_index;
+  std::unordered_map<std::string, int> joint_index;
   Vector3Tpl<S> gravity = Vector3Tpl<S>::Zero();  ///< in the base frame
   /// Set by ModelBuilderTpl::build (and kept by copies and cast): tasks and Data made for this
   /// Model carry it, and the algorithms refuse a Data of another Model.
@@ -164,9 +168,9 @@ template <typename S> struct ModelTpl {
   int nloops() const { return static_cast<int>(loops.size()); }
 
   /// Index of the named link, or -1.
-  int findLink(const std::string& n) const { return findByName(links, n); }
+  int findLink(const std::string& n) const { return find(link_index, n); }
   /// Index of the named joint, or -1.
-  int findJoint(const std::string& n) const { return findByName(joints, n); }
+  int findJoint(const std::string& n) const { return find(joint_index, n); }
 
   template <typename T> ModelTpl<T> cast() const
   {
@@ -177,19 +181,30 @@ template <typename S> struct ModelTpl {
     m.tree_order = tree_order;
     m.variables = variables;
     for (const auto& l : loops) m.loops.push_back(l.template cast<T>());
+    m.link_index = link_index;
+    m.joint_index = joint_index;
     m.gravity = gravity.template cast<T>();
     m.id = id;
     return m;
   }
 
  private:
-  template <typename V> static int findByName(const V& v, const std::string& n)
+  static int find(const std::unordered_map<std::string, int>& index, const std::string& n)
   {
-    for (std::size_t i = 0; i < v.size(); ++i)
-      if (v[i].name == n) return static_cast<int>(i);
-    return -1;
+    const auto it = index.find(n);
+    return it == index.end() ? -1 : it->second;
   }
 };
+
+/// Calls f(j) for every tree joint that supports `link` (places it from ground), from the link's
+/// own tree joint up to the one on the ground: the walk is as long as the link's depth, and nothing
+/// is stored per link.
+template <typename S, typename F> void forEachSupportingJoint(const ModelTpl<S>& model, int link, F&& f)
+{
+  for (int tj = model.links[static_cast<std::size_t>(link)].tree_joint; tj >= 0;
+       tj = model.links[static_cast<std::size_t>(model.joints[static_cast<std::size_t>(tj)].parent)].tree_joint)
+    f(tj);
+}
 
 using Model = ModelTpl<double>;
 using Inertia = InertiaTpl<double>;

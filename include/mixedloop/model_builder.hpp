@@ -24,6 +24,7 @@ template <typename S> class ModelBuilderTpl {
   {
     LinkTpl<S> ground;
     ground.name = std::move(ground_name);
+    model_.link_index.emplace(ground.name, 0);
     model_.links.push_back(std::move(ground));
   }
 
@@ -41,6 +42,7 @@ template <typename S> class ModelBuilderTpl {
     LinkTpl<S> link;
     link.name = name;
     link.inertia = inertia;
+    model_.link_index.emplace(name, static_cast<int>(model_.links.size()));
     model_.links.push_back(std::move(link));
     return static_cast<int>(model_.links.size()) - 1;
   }
@@ -74,7 +76,8 @@ template <typename S> class ModelBuilderTpl {
     j.child = c;
     j.pre = pre;
     j.post = post;
-    model_.joints.push_back(j);
+    model_.joint_index.emplace(name, index);
+    model_.joints.push_back(std::move(j));
     return index;
   }
 

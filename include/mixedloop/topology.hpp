@@ -8,6 +8,7 @@
 #include <mixedloop/model.hpp>
 
 #include <algorithm>
+#include <cstddef>
 #include <set>
 #include <string>
 #include <vector>
@@ -66,25 +67,28 @@ template <typename S> void buildTree(ModelTpl<S>& m)
   });
 }
 
-/// Supports (tree joints from ground) and the child and parent joints of every link.
+/// The child and parent joints of every link.
 template <typename S> void buildLinkJoints(ModelTpl<S>& m)
 {
   for (auto& l : m.links) {
-    l.supports.clear();
     l.child_joints.clear();
     l.parent_joints.clear();
-  }
-  for (int ji : m.tree_order) {
-    const auto& jt = m.joints[static_cast<std::size_t>(ji)];
-    auto& child = m.links[static_cast<std::size_t>(jt.child)];
-    child.supports = m.links[static_cast<std::size_t>(jt.parent)].supports;
-    child.supports.push_back(ji);
   }
   for (int j = 0; j < m.njoints(); ++j) {
     const auto& jt = m.joints[static_cast<std::size_t>(j)];
     m.links[static_cast<std::size_t>(jt.child)].child_joints.push_back(j);
     m.links[static_cast<std::size_t>(jt.parent)].parent_joints.push_back(j);
   }
+}
+
+/// The tree joints from ground to `link`, in that order.
+template <typename S> std::vector<int> pathFromGround(const ModelTpl<S>& m, int link)
+{
+  std::vector<int> path;
+  path.reserve(static_cast<std::size_t>(m.links[static_cast<std::size_t>(link)].depth));
+  forEachSupportingJoint(m, link, [&](int tj) { path.push_back(tj); });
+  std::reverse(path.begin(), path.end());
+  return path;
 }
 
 /// One variable per angle and per distance of every joint, in joint order.
@@ -129,6 +133,9 @@ S loopLengthScale(const ModelTpl<S>& m, const LoopTpl<S>& loop, const std::vecto
 template <typename S> void buildLoops(ModelTpl<S>& m)
 {
   m.loops.clear();
+  std::vector<int> tree_position(m.joints.size(), -1);
+  for (std::size_t i = 0; i < m.tree_order.size(); ++i)
+    tree_position[static_cast<std::size_t>(m.tree_order[i])] = static_cast<int>(i);
   for (auto& j : m.joints) j.loops.clear();
   // Joint origins (the joint frame fixed in the parent) at q = 0, for the loops' length scales.
   std::vector<TransformTpl<S>> oMi(m.links.size(), TransformTpl<S>::Identity());
@@ -147,8 +154,8 @@ template <typename S> void buildLoops(ModelTpl<S>& m)
     loop.cut_joint = c;
     loop.parent_link = cj.parent;
     loop.child_link = cj.child;
-    const std::vector<int>& pp = m.links[static_cast<std::size_t>(cj.parent)].supports;
-    const std::vector<int>& pk = m.links[static_cast<std::size_t>(cj.child)].supports;
+    const std::vector<int> pp = pathFromGround(m, cj.parent);
+    const std::vector<int> pk = pathFromGround(m, cj.child);
     std::size_t common = 0;
     while (common < pp.size() && common < pk.size() && pp[common] == pk[common]) ++common;
     loop.ancestor = common == 0 ? 0 : m.joints[static_cast<std::size_t>(pp[common - 1])].child;
@@ -170,11 +177,12 @@ template <typename S> void buildLoops(ModelTpl<S>& m)
           loop.variable_signs.push_back(loop.signs[i]);
         }
     }
-    std::vector<char> read(m.joints.size(), 0);
-    for (int tj : pp) read[static_cast<std::size_t>(tj)] = 1;
-    for (int tj : pk) read[static_cast<std::size_t>(tj)] = 1;
-    for (int tj : m.tree_order)
-      if (read[static_cast<std::size_t>(tj)]) loop.placed_tree_joints.push_back(tj);
+    // Both paths (their common part once), in tree order.
+    loop.placed_tree_joints = pp;
+    loop.placed_tree_joints.insert(loop.placed_tree_joints.end(), pk.begin() + static_cast<std::ptrdiff_t>(common), pk.end());
+    std::sort(loop.placed_tree_joints.begin(), loop.placed_tree_joints.end(), [&](int a, int b) {
+      return tree_position[static_cast<std::size_t>(a)] < tree_position[static_cast<std::size_t>(b)];
+    });
     loop.length_scale = loopLengthScale(m, loop, origins);
     const int l = static_cast<int>(m.loops.size());
     cj.loop = l;

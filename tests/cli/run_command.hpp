@@ -1,7 +1,9 @@
 #pragma once
 // Runs a command through the shell and captures its exit code, stdout and stderr (for the CLI
-// tests). Arguments are quoted for a POSIX shell.
+// tests). Arguments are quoted for a POSIX shell. runMeasured runs one without a shell and also
+// gives its wall time and peak resident memory.
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -9,7 +11,10 @@
 #include <string>
 #include <vector>
 
+#include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace mixedloop_test {
 
@@ -50,6 +55,43 @@ inline CommandResult runCommand(const std::vector<std::string>& args,
   const int status = std::system(cmd.c_str());
   CommandResult r;
   r.exit_code = (status != -1 && WIFEXITED(status)) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  std::remove(out.c_str());
+  std::remove(err.c_str());
+  return r;
+}
+
+struct MeasuredResult : CommandResult {
+  double seconds = 0;       ///< wall time from fork to exit
+  long peak_rss_kb = 0;     ///< the child's peak resident set (wait4's ru_maxrss)
+};
+
+/// Runs `args` (the program first, found on PATH) as a child of this process, stdout and stderr
+/// into `capture_prefix`.stdout / .stderr, and measures that child alone (wait4).
+inline MeasuredResult runMeasured(const std::vector<std::string>& args, const std::string& capture_prefix)
+{
+  const std::string out = capture_prefix + ".stdout", err = capture_prefix + ".stderr";
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  MeasuredResult r;
+  const auto start = std::chrono::steady_clock::now();
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (o < 0 || e < 0 || ::dup2(o, 1) < 0 || ::dup2(e, 2) < 0) ::_exit(126);
+    ::execvp(argv[0], argv.data());
+    ::_exit(127);
+  }
+  if (pid < 0) return r;
+  int status = 0;
+  struct rusage usage {};
+  if (::wait4(pid, &status, 0, &usage) != pid) return r;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.peak_rss_kb = usage.ru_maxrss;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = slurp(out);
   r.err = slurp(err);
   std::remove(out.c_str());

@@ -13,7 +13,11 @@
 // - NUL, newline and other control characters in names (JSON and URDF) are refused with the key
 //   path or the element, on one diagnostic line with the character escaped;
 // - URDF cycles of parent links and inertials whose numbers are not numbers are refused by the
-//   project's own XML pass, naming the file and the element.
+//   project's own XML pass, naming the file and the element;
+// - reading and building a model is linear in its size: chains of 5e3 to 2e4 links (JSON and
+//   URDF) and 5e4 to 1e5 points; the peak memory of `mlrobot check` grows linearly (asserted as a
+//   ratio: a per-link list of supports made it quadratic, 11x for 4x the links), the times are
+//   reported (no timing assertion).
 
 #include "test_paths.hpp"
 #include "catch.hpp"
@@ -35,11 +39,13 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <sys/stat.h>
 
 using mixedloop_test::readCsv;
+using mixedloop_test::runMeasured;
 using mixedloop_test::runCommand;
 using mixedloop_test::toNumber;
 using nlohmann::json;
@@ -140,13 +146,13 @@ TEST_CASE("a step whose results overflow double precision stops the run with exi
          j["links"][1]["mass"] = 1e308;
          j["links"][1]["com"] = {1, 0, 0};
          return j;
-       }, "effort of joint 'j1'"},
+       }, "reactions of joint 'j1'"},  // reactions.csv: fx of j1 comes before its effort
       {"gravity_1e308", [] {
          json j = fourBar();
          j["links"][1]["mass"] = 1;
          j["gravity"] = {0, -1e308, 0};
          return j;
-       }, "effort of joint 'j1'"},
+       }, "reactions of joint 'j1'"},
       {"load_moment_1e300", [] {
          json j = sliderCrank();
          j["loads"] = json::array({{{"link", "rod"}, {"point", {1, 0, 0}}, {"moment", {0, 0, 1e300}}}});
@@ -557,4 +563,86 @@ TEST_CASE("URDF cycles of parent links and bad inertial numbers are refused befo
                  "link 'b': <inertial>: more than one <inertial>"));
   // A <mass> without value is left to urdfdom, which refuses it cleanly (no leak) and says so.
   CHECK(contains(inertial("mass_no_value", "<mass/>" + inertia), "rejected by urdfdom: Inertial: mass element must have value attribute"));
+}
+
+namespace {
+
+/// A chain of n revolute links, every joint driven, one step: as JSON, or as a URDF and the
+/// configuration that names it.
+std::string chainJson(int n)
+{
+  json links = json::array(), joints = json::array(), driven = json::array();
+  for (int i = 1; i <= n; ++i) {
+    const std::string l = "l" + std::to_string(i), j = "j" + std::to_string(i);
+    links.push_back({{"name", l}, {"mass", 1.0}});
+    joints.push_back({{"name", j}, {"type", "revolute"}, {"parent", i == 1 ? "ground" : "l" + std::to_string(i - 1)},
+                      {"child", l}, {"dh", {{"a", 0.1}, {"alpha", 30}}}});
+    driven.push_back({{"joint", j}, {"position", 1.0}});
+  }
+  return writeText("chain" + std::to_string(n) + ".json",
+                   json{{"mlrobot", 1}, {"links", links}, {"joints", joints},
+                        {"motion", {{"steps", 1}, {"driven", driven}}}}.dump());
+}
+
+std::string chainUrdf(int n)
+{
+  std::string x = "<robot name=\"chain\"><link name=\"base\"/>\n";
+  json driven = json::array();
+  for (int i = 1; i <= n; ++i) {
+    const std::string l = "l" + std::to_string(i), j = "j" + std::to_string(i);
+    x += "<link name=\"" + l + "\"><inertial><mass value=\"1\"/><inertia ixx=\"0.01\" iyy=\"0.01\" izz=\"0.01\" "
+         "ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n<joint name=\"" + j + "\" type=\"revolute\"><parent link=\"" +
+         (i == 1 ? std::string("base") : "l" + std::to_string(i - 1)) + "\"/><child link=\"" + l +
+         "\"/><origin xyz=\"0.1 0 0\" rpy=\"0.5 0 0\"/><axis xyz=\"0 0 1\"/><limit effort=\"1\" velocity=\"1\" lower=\"-3\" upper=\"3\"/></joint>\n";
+    driven.push_back({{"joint", j}, {"position", 1.0}});
+  }
+  const std::string name = "chain" + std::to_string(n);
+  writeText(name + ".urdf", x + "</robot>\n");
+  return writeText(name + "_urdf.json",
+                   json{{"mlrobot", 1}, {"robot", name + ".urdf"}, {"motion", {{"steps", 1}, {"driven", driven}}}}.dump());
+}
+
+std::string manyPoints(int n)
+{
+  json j = fourBar();
+  j["points"] = json::array();
+  for (int i = 0; i < n; ++i)
+    j["points"].push_back({{"name", "P" + std::to_string(i)}, {"link", "coupler"}, {"position", {0.001 * i, 0.5, 0}}});
+  return writeText("points" + std::to_string(n) + ".json", j.dump());
+}
+
+/// `mlrobot check FILE`, which must succeed; its time and peak memory.
+mixedloop_test::MeasuredResult check(const std::string& file)
+{
+  const auto r = runMeasured({MIXEDLOOP_MLROBOT, "check", file}, root() + "/measured");
+  INFO(file << "\n" << r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(contains(r.out, "steps: 1"));
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("reading and building a model is linear in its size: long chains and many points")
+{
+  const std::vector<int> sizes = {5000, 10000, 20000};
+  for (const auto& [form, make] : std::vector<std::pair<std::string, std::function<std::string(int)>>>{
+           {"JSON", chainJson}, {"URDF", chainUrdf}}) {
+    std::vector<mixedloop_test::MeasuredResult> r;
+    for (int n : sizes) r.push_back(check(make(n)));
+    for (std::size_t i = 0; i < sizes.size(); ++i)
+      WARN(form << " chain of " << sizes[i] << " links: mlrobot check in " << r[i].seconds << " s, peak RSS "
+                << r[i].peak_rss_kb << " KB");
+    // 4x the links: linear memory gives at most 4x (less with the process's fixed part), a list
+    // per link of the joints above it about 16x.
+    const double ratio = double(r.back().peak_rss_kb) / double(r.front().peak_rss_kb);
+    INFO(form << " peak memory ratio, " << sizes.back() << " to " << sizes.front() << " links: " << ratio);
+    CHECK(ratio < 6);
+    WARN(form << " chain: time ratio " << r.back().seconds / r.front().seconds << " for 4x the links");
+  }
+  const auto half = check(manyPoints(50000));
+  const auto full = check(manyPoints(100000));
+  WARN("1e5 points: mlrobot check in " << full.seconds << " s (5e4: " << half.seconds << " s, ratio "
+                                        << full.seconds / half.seconds << "), peak RSS " << full.peak_rss_kb << " KB");
+  CHECK(double(full.peak_rss_kb) / double(half.peak_rss_kb) < 3);
 }
