@@ -6,9 +6,12 @@
 # the input is then in build-fuzz/artifacts/TARGET/.
 #
 #   bash scripts/fuzz.sh [SECONDS]       # SECONDS per target (default $FUZZ_SECONDS, else 60)
-#   FUZZ_SECONDS=3600 bash scripts/fuzz.sh   # the long run (README "Sanitizers and fuzzing")
+#   FUZZ_SECONDS=3600 FUZZ_PARALLEL=1 bash scripts/fuzz.sh   # the long run (README "Sanitizers
+#                                           # and fuzzing"): the targets at once, an hour each
 #
-# FUZZ_TARGETS="fuzz_urdf" runs only those; BUILD_DIR (build-fuzz), JOBS (nproc) for the build.
+# FUZZ_TARGETS="fuzz_urdf" runs only those; FUZZ_PARALLEL=1 runs them concurrently (each its own
+# process and log) instead of one after the other; BUILD_DIR (build-fuzz), JOBS (nproc) for the
+# build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -49,30 +52,37 @@ copy_seeds "$seeds/fuzz_urdf" $(find data tests -name '*.urdf' | sort)
 # stays on for everything else.
 export LSAN_OPTIONS="suppressions=$root/fuzz/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
-failed=()
-for t in "${targets[@]}"; do
-  corpus=$build/corpus/$t
-  artifacts=$build/artifacts/$t
+# One target for $seconds; returns non-zero on a finding.
+fuzz_one() {
+  local t=$1
+  local corpus=$build/corpus/$t artifacts=$build/artifacts/$t log=$build/$t.log
   mkdir -p "$corpus" "$artifacts" "fuzz/regressions/${t#fuzz_}"
-  dict=()
+  local dict=()
   [ -f "fuzz/${t#fuzz_}.dict" ] && dict=(-dict="fuzz/${t#fuzz_}.dict")
   # -max_len: above the largest seed (5.5 KB); the numeric target reads about 300 bytes, at full
   # length from the start (-len_control=0).
-  limits=(-max_len=8192)
+  local limits=(-max_len=8192)
   [ "$t" = fuzz_run ] && limits=(-max_len=1024 -len_control=0)
-  log=$build/$t.log
   echo "fuzz.sh: $t for ${seconds} s (log $log)"
   # -timeout 10 s and -rss_limit_mb 2048 per input.
   if "$build/fuzz/$t" -max_total_time="$seconds" "${limits[@]}" -timeout=10 -rss_limit_mb=2048 \
       -print_final_stats=1 -artifact_prefix="$artifacts/" "${dict[@]}" \
       "$corpus" "$seeds/$t" "fuzz/regressions/${t#fuzz_}" >"$log" 2>&1; then
-    grep -E '^#[0-9]+[[:space:]]+DONE' "$log" | tail -1 | sed "s/^/  /"
+    echo "fuzz.sh: $t: $(grep -E '^#[0-9]+[[:space:]]+DONE' "$log" | tail -1)"
   else
     echo "fuzz.sh: $t FAILED; the end of its log:" >&2
     tail -40 "$log" >&2
-    failed+=("$t")
+    return 1
   fi
-done
+}
+failed=()
+if [ "${FUZZ_PARALLEL:-0}" = 1 ]; then
+  pids=()
+  for t in "${targets[@]}"; do fuzz_one "$t" & pids+=($!); done
+  for i in "${!targets[@]}"; do wait "${pids[$i]}" || failed+=("${targets[$i]}"); done
+else
+  for t in "${targets[@]}"; do fuzz_one "$t" || failed+=("$t"); done
+fi
 if [ ${#failed[@]} -gt 0 ]; then
   echo "fuzz.sh: findings in ${failed[*]} (inputs in $build/artifacts/)" >&2
   exit 1

@@ -131,49 +131,6 @@ std::string stopText(int value, int step)
   return s + " before the step";
 }
 
-template <typename V> bool finite(const V& v) { return v.allFinite(); }
-bool finite(double x) { return std::isfinite(x); }
-bool finite(const Transform& t) { return t.matrix().allFinite(); }
-
-/// The first result of a step that is not finite, as "reactions of joint 'j2'", or "" when all
-/// are: every number the step tables take from it (joint values, efforts and reactions, link
-/// placements and rates, point states, the self-checks). One pass, no allocation unless one is
-/// found; in the order of the tables, so that the name is the first bad column a user would see.
-/// Angles are checked in the tables' unit (`angle_factor` per radian): a finite angle in radians
-/// can overflow when written in degrees.
-std::string nonFiniteQuantity(const Model& model, const std::vector<Point>& points, const Data& data,
-                              const VectorX& q, const VectorX& qd, const VectorX& qdd,
-                              const DynamicsReport& dynamics, double angle_factor)
-{
-  for (const auto* values : {&q, &qd, &qdd}) {
-    for (int v = 0; v < model.nv(); ++v) {
-      const bool angle = values == &q && model.variables[static_cast<std::size_t>(v)].kind == VariableKind::Theta;
-      if (finite(angle ? (*values)[v] * angle_factor : (*values)[v])) continue;
-      const char* what = values == &q ? "position" : values == &qd ? "velocity" : "acceleration";
-      return std::string(what) + " of joint " + variableName(model, v);
-    }
-  }
-  for (int v = 0; v < model.nv(); ++v)
-    if (!finite(data.effort[v])) return "effort of joint " + variableName(model, v);
-  for (std::size_t j = 0; j < model.joints.size(); ++j)
-    if (!finite(data.reaction[j])) return "reactions of joint " + quoted(model.joints[j].name);
-  for (std::size_t l = 0; l < model.links.size(); ++l) {
-    const std::string& name = model.links[l].name;
-    if (!finite(data.oMi[l])) return "placement of link " + quoted(name);
-    if (!finite(data.v[l])) return "velocity of link " + quoted(name);
-    if (!finite(data.a[l])) return "acceleration of link " + quoted(name);
-  }
-  for (const Point& p : points) {
-    const PointState st = pointState(model, data, p);
-    if (!finite(st.position)) return "position of point " + quoted(p.name);
-    if (!finite(st.velocity)) return "velocity of point " + quoted(p.name);
-    if (!finite(st.acceleration)) return "acceleration of point " + quoted(p.name);
-  }
-  if (!finite(dynamics.wrench_imbalance)) return "wrench_imbalance (the dynamics self-check)";
-  if (!finite(dynamics.power_residual)) return "power_residual (the dynamics self-check)";
-  return {};
-}
-
 /// The largest scaled residual (translation / L, rotation) of the loops of `task`.
 double largestScaledResidual(const Actuation& task, const Data& data, int& loop)
 {
@@ -187,6 +144,32 @@ double largestScaledResidual(const Actuation& task, const Data& data, int& loop)
       }
     }
   return worst;
+}
+
+/// The stagnation rule of the closure accepts a residual that grows with |q|; above
+/// max(tolerance, detail::kMaxAcceptedResidual) it is no closure. If the closure `res` is above the bound,
+/// turns it into NoConvergence at the worst loop and returns the step's message; otherwise "".
+std::string refuseAboveBound(const Model& model, const Actuation& task, const Data& data,
+                             const SolverSettings& solver, int step, LoopClosureResult& res)
+{
+  int loop = -1;
+  const double worst = largestScaledResidual(task, data, loop);
+  const double bound = std::max(solver.tolerance, detail::kMaxAcceptedResidual);
+  if (!(worst > bound)) return {};
+  const auto& state = data.loops[static_cast<std::size_t>(loop)];
+  res.status = SolveStatus::NoConvergence;
+  res.loop = loop;
+  res.group = task.loop_group[static_cast<std::size_t>(loop)];
+  res.residual = state.residual;
+  res.sigma_min = state.sigma_min;
+  res.iterations = state.iterations;
+  std::ostringstream m;
+  m.precision(3);
+  m << "step " << step << ": loop " << quoted(model.loops[static_cast<std::size_t>(loop)].name)
+    << ": no convergence: closed only to a scaled residual of " << worst << ", above the bound " << bound
+    << " (the larger of solver.tolerance and " << detail::kMaxAcceptedResidual
+    << "): its joint values are too large to close in double precision" << completeText(step);
+  return m.str();
 }
 
 }  // namespace
@@ -215,7 +198,7 @@ void checkRunConfig(const RunConfig& config)
     if (m.variable < 0 || m.variable >= nv || !config.actuation.isDriven(m.variable))
       throw std::invalid_argument("RunConfig::motion: variable " + std::to_string(m.variable) +
                                   " is not a driven variable of the task");
-  checkPointsLinear(config.model, config.points);
+  checkPoints(config.model, config.points);
   checkLoads(config.model, config.loads);
 }
 
@@ -259,6 +242,8 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
     return outcome;
   }
   sink.begin();
+  const TableValues& tables = sink.values();
+  StepValues numbers = tables.makeStepValues();
   // Step 1 from the estimates, as the mobility check's closure did.
   resetWarmStart(data);
   q = config.q_start;
@@ -274,31 +259,7 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
     }
     setDrivenState(run.motion, step, q, qd, qdd);
     LoopClosureResult res = analyzeKinematics(model, task, data, q, qd, qdd, config.solver);
-    std::string above_bound;
-    if (res) {
-      // The stagnation rule of the closure accepts a residual that grows with |q|; above the
-      // stated bound it is no closure.
-      int loop = -1;
-      const double worst = largestScaledResidual(task, data, loop);
-      if (worst > std::max(config.solver.tolerance, kMaxAcceptedResidual)) {
-        res.status = SolveStatus::NoConvergence;
-        res.loop = loop;
-        for (std::size_t g = 0; g < task.groups.size(); ++g)
-          for (int l : task.groups[g].loops)
-            if (l == loop) res.group = static_cast<int>(g);
-        res.residual = data.loops[static_cast<std::size_t>(loop)].residual;
-        res.sigma_min = data.loops[static_cast<std::size_t>(loop)].sigma_min;
-        res.iterations = data.loops[static_cast<std::size_t>(loop)].iterations;
-        std::ostringstream m;
-        m.precision(3);
-        m << "step " << step << ": loop " << quoted(model.loops[static_cast<std::size_t>(loop)].name)
-          << ": no convergence: closed only to a scaled residual of " << worst
-          << ", above the bound " << std::max(config.solver.tolerance, kMaxAcceptedResidual)
-          << " (the larger of solver.tolerance and " << kMaxAcceptedResidual
-          << "): its joint values are too large to close in double precision" << completeText(step);
-        above_bound = m.str();
-      }
-    }
+    const std::string above_bound = res ? refuseAboveBound(model, task, data, config.solver, step, res) : "";
     if (!res) {
       outcome.failure = res;
       outcome.failed_step = step;
@@ -307,8 +268,8 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
     }
     computeDynamics(model, task, data, run.loads);
     const DynamicsReport dynamics = checkDynamics(model, task, data, qd, run.loads);
-    const std::string bad =
-        nonFiniteQuantity(model, config.points, data, q, qd, qdd, dynamics, 1.0 / config.units.toRadians());
+    tables.fillStep(data, q, qd, qdd, dynamics, numbers);
+    const std::string bad = tables.firstNonFinite(numbers);
     if (!bad.empty()) {
       outcome.failed_step = step;
       outcome.non_finite = bad;
@@ -316,7 +277,7 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
                         ": not finite (the inputs overflow double precision)" + completeText(step);
       break;
     }
-    sink.write(step, data, q, qd, qdd, dynamics);
+    sink.write(step, numbers);
     outcome.steps_completed = step;
   }
   return outcome;
@@ -334,12 +295,9 @@ class CsvSink : public detail::StepSink {
   {
     tables_.setSource(c.path);
   }
+  const TableValues& values() const override { return tables_.values(); }
   void begin() override { tables_.open(dir_); }
-  void write(int step, const Data& data, const VectorX& q, const VectorX& qd, const VectorX& qdd,
-             const DynamicsReport& dynamics) override
-  {
-    tables_.writeStep(step, data, q, qd, qdd, dynamics);
-  }
+  void write(int step, const StepValues& numbers) override { tables_.writeStep(step, numbers); }
   /// Ends the transaction: complete, or stopped at the outcome's step and why.
   void end(const RunOutcome& outcome)
   {
@@ -367,15 +325,13 @@ class ArraySink : public detail::StepSink {
       if (kept_[t]) a.values.reserve(static_cast<std::size_t>(a.layout.size()) * static_cast<std::size_t>(c.steps));
     }
   }
-  void write(int, const Data& data, const VectorX& q, const VectorX& qd, const VectorX& qdd,
-             const DynamicsReport& dynamics) override
+  const TableValues& values() const override { return values_; }
+  void write(int, const StepValues& numbers) override
   {
     for (std::size_t t = 0; t < kTableCount; ++t) {
       if (!kept_[t]) continue;
       TableArray& a = out_.tables[t];
-      const std::size_t n = a.values.size();
-      a.values.resize(n + static_cast<std::size_t>(a.layout.size()));
-      values_.fill(static_cast<Table>(t), data, q, qd, qdd, dynamics, a.values.data() + n);
+      a.values.insert(a.values.end(), numbers.numbers[t].begin(), numbers.numbers[t].end());
       ++a.steps;
     }
   }

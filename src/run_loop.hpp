@@ -3,6 +3,7 @@
 // variants on one Model): private to mixedloop::io.
 
 #include <mixedloop/io.hpp>
+#include <mixedloop/table_values.hpp>
 
 #include <atomic>
 #include <string>
@@ -37,18 +38,17 @@ struct RunParts {
       : config(c), model(m), task(c.actuation), motion(mo), loads(l) {}
 };
 
-/// Where the complete steps go.
+/// Where the complete steps go: the numbers of every table, filled once per step by the run loop
+/// with the sink's TableValues and checked finite before the sink sees them.
 class StepSink {
  public:
   virtual ~StepSink() = default;
+  /// The tables the sink takes (their layouts and fill functions).
+  virtual const TableValues& values() const = 0;
   /// Called once before step 1, after the mobility check passed.
   virtual void begin() {}
-  virtual void write(int step, const Data& data, const VectorX& q, const VectorX& qd,
-                     const VectorX& qdd, const DynamicsReport& dynamics) = 0;
+  virtual void write(int step, const StepValues& numbers) = 0;
 };
-
-/// checkPoints (kinematics.hpp) in linear time, with the same errors (src/point_checks.cpp).
-void checkPointsLinear(const Model& model, const std::vector<Point>& points);
 
 /// Cheap checks of a configuration built by hand rather than by the parser (sizes, ids, names,
 /// the solver settings' bounds above); throws std::invalid_argument.

@@ -185,15 +185,15 @@ class StackSink : public detail::StepSink {
   StackSink(const TableValues& values, SweepResult& out, const std::array<bool, kTableCount>& kept)
       : values_(values), out_(out), kept_(kept) {}
   void setVariant(std::size_t v) { variant_ = v; }
-  void write(int step, const Data& data, const VectorX& q, const VectorX& qd, const VectorX& qdd,
-             const DynamicsReport& dynamics) override
+  const TableValues& values() const override { return values_; }
+  void write(int step, const StepValues& numbers) override
   {
     for (std::size_t t = 0; t < kTableCount; ++t) {
       if (!kept_[t]) continue;
       TableArray& a = out_.tables[t];
-      const auto n = static_cast<std::size_t>(a.layout.size());
+      const std::vector<double>& x = numbers.numbers[t];
       const std::size_t row = variant_ * static_cast<std::size_t>(out_.steps) + static_cast<std::size_t>(step - 1);
-      values_.fill(static_cast<Table>(t), data, q, qd, qdd, dynamics, a.values.data() + row * n);
+      std::copy(x.begin(), x.end(), a.values.begin() + static_cast<std::ptrdiff_t>(row * x.size()));
     }
   }
 

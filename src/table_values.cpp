@@ -2,7 +2,10 @@
 
 #include <mixedloop/table_values.hpp>
 
+#include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace mixedloop {
 namespace {
@@ -111,6 +114,80 @@ void TableValues::fill(Table t, const Data& data, const VectorX& q, const Vector
     case Table::Solver: return fillSolver(data, dynamics, out);
     case Table::Count: break;
   }
+}
+
+StepValues TableValues::makeStepValues() const
+{
+  StepValues v;
+  for (std::size_t t = 0; t < kTableCount; ++t) v.numbers[t].assign(static_cast<std::size_t>(layouts_[t].size()), kNaN);
+  return v;
+}
+
+void TableValues::fillStep(const Data& data, const VectorX& q, const VectorX& qd, const VectorX& qdd,
+                           const DynamicsReport& dynamics, StepValues& out) const
+{
+  for (std::size_t t = 0; t < kTableCount; ++t) {
+    if (out.numbers[t].size() != static_cast<std::size_t>(layouts_[t].size()))
+      throw std::invalid_argument(std::string("TableValues::fillStep: the ") + tableName(static_cast<Table>(t)) +
+                                  " numbers do not have the table's size (use makeStepValues)");
+    fill(static_cast<Table>(t), data, q, qd, qdd, dynamics, out.numbers[t].data());
+  }
+}
+
+namespace {
+
+/// The quantity a number column of a table is part of, for messages ("velocity", "reactions").
+std::string quantityOf(Table t, const std::string& column)
+{
+  switch (t) {
+    case Table::Joints: return column == "q" ? "position" : column == "qd" ? "velocity" : "acceleration";
+    case Table::Points:
+      return column[0] == 'v' ? "velocity" : column[0] == 'a' ? "acceleration" : "position";
+    case Table::Links: return column[0] == 'w' ? "angular velocity" : "angular acceleration";
+    case Table::Reactions: return column.rfind("effort", 0) == 0 ? "effort" : "reactions";
+    case Table::Solver: return column;
+    case Table::Count: break;
+  }
+  return column;
+}
+
+}  // namespace
+
+std::string TableValues::rowName(Table t, int row, const std::string& column) const
+{
+  const TableLayout& l = layout(t);
+  const std::string name = "'" + l.labels[static_cast<std::size_t>(row) * l.label_columns.size()] + "'";
+  switch (t) {
+    case Table::Joints: {
+      const Variable& v = model_.variables[static_cast<std::size_t>(row)];
+      const bool cylindrical = model_.joints[static_cast<std::size_t>(v.joint)].type == JointType::Cylindrical;
+      return "of joint " + name + (cylindrical ? std::string(".") + toString(v.kind) : "");
+    }
+    case Table::Points: return "of point " + name;
+    case Table::Links: return "of link " + name;
+    case Table::Reactions: return "of joint " + name + (column == "effort_s" ? ".s" : "");
+    case Table::Solver: return model_.loops.empty() ? "" : "of loop " + name;
+    case Table::Count: break;
+  }
+  return name;
+}
+
+std::string TableValues::firstNonFinite(const StepValues& values) const
+{
+  for (std::size_t t = 0; t < kTableCount; ++t) {
+    const TableLayout& l = layouts_[t];
+    const std::vector<double>& v = values.numbers[t];
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (std::isfinite(v[i]) || !l.present[i]) continue;
+      const int row = static_cast<int>(i / static_cast<std::size_t>(l.columns()));
+      const std::string& column = l.number_columns[i % static_cast<std::size_t>(l.columns())];
+      if (l.table == Table::Solver && (column == "wrench_imbalance" || column == "power_residual"))
+        return column + " (the dynamics self-check)";
+      const std::string of = rowName(l.table, row, column);
+      return quantityOf(l.table, column) + (of.empty() ? "" : " " + of);
+    }
+  }
+  return {};
 }
 
 void TableValues::fillJoints(const VectorX& q, const VectorX& qd, const VectorX& qdd, double* out) const

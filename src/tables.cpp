@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <stdexcept>
 
 #include <unistd.h>
 
@@ -113,10 +114,8 @@ StepTables::StepTables(const Model& model, const std::vector<Point>& points, con
       temporaries_(kTableCount),
       committed_bytes_(kTableCount, 0)
 {
-  std::size_t numbers = 0;
   for (std::size_t t = 0; t < kTableCount; ++t) {
     const TableLayout& l = values_.layout(static_cast<Table>(t));
-    numbers = std::max<std::size_t>(numbers, static_cast<std::size_t>(l.size()));
     // Room for one step: the step, the labels, and at most 32 characters per number.
     std::size_t step_bytes = 0;
     for (int r = 0; r < l.rows(); ++r) {
@@ -129,7 +128,7 @@ StepTables::StepTables(const Model& model, const std::vector<Point>& points, con
     // A buffer holds up to a block plus one step before it is written.
     buffers_[t].reserve(std::max<std::size_t>(step_bytes, 256) + kBlockBytes);
   }
-  numbers_.resize(numbers);
+  numbers_ = values_.makeStepValues();
 }
 
 StepTables::~StepTables()
@@ -178,14 +177,21 @@ void StepTables::open(const std::string& directory)
 void StepTables::writeStep(int step, const Data& data, const VectorX& q, const VectorX& qd,
                            const VectorX& qdd, const DynamicsReport& dynamics)
 {
+  values_.fillStep(data, q, qd, qdd, dynamics, numbers_);
+  writeStep(step, numbers_);
+}
+
+void StepTables::writeStep(int step, const StepValues& numbers)
+{
+  for (std::size_t t = 0; t < kTableCount; ++t)
+    if (numbers.numbers[t].size() != static_cast<std::size_t>(values_.layout(static_cast<Table>(t)).size()))
+      throw std::invalid_argument(std::string("StepTables::writeStep: the ") + tableName(static_cast<Table>(t)) +
+                                  " numbers do not have the table's size (use values().makeStepValues)");
   // "step," once for every row of the step.
   step_prefix_size_ = static_cast<std::size_t>(
       std::to_chars(step_prefix_, step_prefix_ + sizeof step_prefix_ - 1, step).ptr - step_prefix_);
   step_prefix_[step_prefix_size_++] = ',';
-  for (std::size_t t = 0; t < kTableCount; ++t) {
-    values_.fill(static_cast<Table>(t), data, q, qd, qdd, dynamics, numbers_.data());
-    format(t);
-  }
+  for (std::size_t t = 0; t < kTableCount; ++t) format(t, numbers.numbers[t].data());
   // The step is complete: the buffers hold whole steps only. Once one of them holds a block, all
   // go to their files, so that every file ends on the same step; a failed step or an exception
   // leaves the steps before it and nothing half.
@@ -378,11 +384,10 @@ std::size_t StepTables::capacity() const
   return n;
 }
 
-void StepTables::format(std::size_t t)
+void StepTables::format(std::size_t t, const double* x)
 {
   const TableLayout& l = values_.layout(static_cast<Table>(t));
   Buffer& b = buffers_[t];
-  const double* x = numbers_.data();
   std::size_t i = 0;
   for (int r = 0; r < l.rows(); ++r) {
     b.put(step_prefix_, step_prefix_size_);

@@ -37,6 +37,13 @@ struct TableLayout {
   int size() const { return rows() * columns(); }  ///< numbers per step
 };
 
+/// The numbers of every table for one step, as TableValues::fillStep writes them: numbers[t] holds
+/// layout(t).size() values, row-major.
+struct StepValues {
+  std::array<std::vector<double>, kTableCount> numbers;
+  const double* of(Table t) const { return numbers[static_cast<std::size_t>(t)].data(); }
+};
+
 /// The tables of one model, points, units and frame: their layouts, and the numbers of a step.
 class TableValues {
  public:
@@ -53,12 +60,28 @@ class TableValues {
   void fill(Table t, const Data& data, const VectorX& q, const VectorX& qd, const VectorX& qdd,
             const DynamicsReport& dynamics, double* out) const;
 
+  /// A StepValues sized for these tables (the one allocation; fillStep allocates nothing).
+  StepValues makeStepValues() const;
+  /// fill() for every table. `out` comes from makeStepValues().
+  void fillStep(const Data& data, const VectorX& q, const VectorX& qd, const VectorX& qdd,
+                const DynamicsReport& dynamics, StepValues& out) const;
+  /// The first value of `values` that is present in the layout and not finite, in the order of the
+  /// tables (joints, points, links, reactions, solver) and of their rows and columns, named as a
+  /// quantity: "velocity of joint 'j2'", "position of point 'P'", "angular velocity of link
+  /// 'coupler'", "reactions of joint 'j1'", "effort of joint 'j1'", "residual of loop 'j4'",
+  /// "wrench_imbalance (the dynamics self-check)"; "" when every one is finite. Allocates nothing
+  /// unless one is found.
+  std::string firstNonFinite(const StepValues& values) const;
+
  private:
   void fillJoints(const VectorX& q, const VectorX& qd, const VectorX& qdd, double* out) const;
   void fillPoints(const Data& data, double* out) const;
   void fillLinks(const Data& data, double* out) const;
   void fillReactions(const Data& data, double* out) const;
   void fillSolver(const Data& data, const DynamicsReport& dynamics, double* out) const;
+  /// "of joint 'j2'" (".theta" / ".s" after a cylindrical joint's name), "of point 'P'", "of loop
+  /// 'j4'" ("" for the solver row of a model without loops).
+  std::string rowName(Table t, int row, const std::string& column) const;
 
   const Model& model_;
   const std::vector<Point>& points_;

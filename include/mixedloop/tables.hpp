@@ -78,6 +78,12 @@ class StepTables {
   /// reason in run.json) and OutputError is thrown; the tables are then closed.
   void writeStep(int step, const Data& data, const VectorX& q, const VectorX& qd,
                  const VectorX& qdd, const DynamicsReport& dynamics = {});
+  /// The same from the step's numbers, filled by values().fillStep (the run loop fills them once,
+  /// checks them finite, and writes them here).
+  void writeStep(int step, const StepValues& numbers);
+
+  /// The numbers the tables format: their layouts and fill functions.
+  const TableValues& values() const { return values_; }
 
   /// Commits: writes what the buffers hold, writes run.json with status "complete", renames every
   /// table and run.json over its final name (a symlink there is replaced, not followed) and
@@ -148,11 +154,11 @@ class StepTables {
   std::string finish(bool complete, int stopped_step, const std::string& why);
   /// Closes the temporaries and removes them (an open() that failed).
   void discard();
-  /// Appends the rows of table t (its numbers in values_) to its buffer.
-  void format(std::size_t t);
+  /// Appends the rows of table t (one step of its numbers, `x`) to its buffer.
+  void format(std::size_t t, const double* x);
 
   TableValues values_;
-  std::vector<double> numbers_;  ///< one step of one table (the largest)
+  StepValues numbers_;  ///< one step, for the writeStep that fills it
   char step_prefix_[24] = {};    ///< "step," of the step being written
   std::size_t step_prefix_size_ = 0;
   /// Per table and row: the CSV-quoted labels, each followed by a comma ("j1,theta,").

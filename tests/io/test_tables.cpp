@@ -12,6 +12,7 @@
 #include <mixedloop/tables.hpp>
 #include <mixedloop/version.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <clocale>
 #include <cmath>
@@ -351,4 +352,71 @@ TEST_CASE("StepTables: stop() and a destructor without close() put the written s
     CHECK(readCsv(dir + "/joints.csv").rows.size() == static_cast<std::size_t>(3 * m.nv()));
     CHECK(readCsv(dir + "/solver.csv").rows.size() == 3 * m.loops.size());
   }
+}
+
+TEST_CASE("TableValues::firstNonFinite names the first bad number of a step as the tables order it")
+{
+  const RunConfig c = loadRunConfig(std::string(MIXEDLOOP_SOURCE_DIR) + "/data/examples/four_bar.json");
+  const TableValues tv(c.model, c.points, c.units, c.output_frame);
+  StepValues v = tv.makeStepValues();
+  for (auto& n : v.numbers) std::fill(n.begin(), n.end(), 1.0);
+  CHECK(tv.firstNonFinite(v).empty());
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  const auto set = [&](Table t, int row, const std::string& column, double x) {
+    const TableLayout& l = tv.layout(t);
+    const auto col = std::find(l.number_columns.begin(), l.number_columns.end(), column) - l.number_columns.begin();
+    REQUIRE(col < l.columns());
+    v.numbers[static_cast<std::size_t>(t)][static_cast<std::size_t>(row * l.columns() + col)] = x;
+  };
+  // Later tables first: the earlier table's value is the one named.
+  set(Table::Solver, 0, "power_residual", nan);
+  CHECK(tv.firstNonFinite(v) == "power_residual (the dynamics self-check)");
+  set(Table::Solver, 0, "residual", inf);
+  CHECK(tv.firstNonFinite(v) == "residual of loop 'j4'");
+  set(Table::Reactions, 3, "effort", -inf);
+  CHECK(tv.firstNonFinite(v) == "effort of joint 'j4'");
+  set(Table::Reactions, 3, "mz", inf);
+  CHECK(tv.firstNonFinite(v) == "reactions of joint 'j4'");
+  set(Table::Links, 1, "alpha_z", inf);
+  CHECK(tv.firstNonFinite(v) == "angular acceleration of link 'coupler'");
+  set(Table::Links, 1, "wx", nan);
+  CHECK(tv.firstNonFinite(v) == "angular velocity of link 'coupler'");
+  set(Table::Points, 0, "ay", inf);
+  CHECK(tv.firstNonFinite(v) == "acceleration of point 'P'");
+  set(Table::Points, 0, "vz", inf);
+  CHECK(tv.firstNonFinite(v) == "velocity of point 'P'");
+  set(Table::Points, 0, "x", inf);
+  CHECK(tv.firstNonFinite(v) == "position of point 'P'");
+  set(Table::Joints, 1, "qdd", inf);
+  CHECK(tv.firstNonFinite(v) == "acceleration of joint 'j2'");
+  set(Table::Joints, 1, "qd", inf);
+  CHECK(tv.firstNonFinite(v) == "velocity of joint 'j2'");
+  set(Table::Joints, 0, "q", -inf);
+  CHECK(tv.firstNonFinite(v) == "position of joint 'j1'");
+}
+
+TEST_CASE("TableValues::firstNonFinite: a cylindrical joint's variables, a fixed joint's empty effort, no loops")
+{
+  ModelBuilder b;
+  b.addLink("slider", Inertia{1.0, Vector3::Zero(), Matrix3::Identity()});
+  b.addLink("tool", Inertia{1.0, Vector3::Zero(), Matrix3::Identity()});
+  b.addJoint("c", JointType::Cylindrical, "ground", "slider", Transform::Identity(), Transform::Identity());
+  b.addJoint("weld", JointType::Fixed, "slider", "tool", Transform::Identity(), Transform::Identity());
+  const Model m = b.build();
+  const TableValues tv(m, {}, Units{}, OutputFrame::Base);
+  StepValues v = tv.makeStepValues();
+  for (auto& n : v.numbers) std::fill(n.begin(), n.end(), 0.0);
+  // The layout's absent fields (NaN as filled) are not results: the fixed joint's effort, the
+  // loop fields of a model without loops.
+  const TableLayout& r = tv.layout(Table::Reactions);
+  for (std::size_t i = 0; i < r.present.size(); ++i)
+    if (!r.present[i]) v.numbers[static_cast<std::size_t>(Table::Reactions)][i] = std::nan("");
+  const TableLayout& s = tv.layout(Table::Solver);
+  for (std::size_t i = 0; i < s.present.size(); ++i)
+    if (!s.present[i]) v.numbers[static_cast<std::size_t>(Table::Solver)][i] = std::nan("");
+  CHECK(tv.firstNonFinite(v).empty());
+  v.numbers[static_cast<std::size_t>(Table::Reactions)][7] = std::nan("");  // c's effort_s (8 columns)
+  CHECK(tv.firstNonFinite(v) == "effort of joint 'c'.s");
+  v.numbers[static_cast<std::size_t>(Table::Joints)][1 * 3 + 2] = std::nan("");  // c.s, qdd
+  CHECK(tv.firstNonFinite(v) == "acceleration of joint 'c'.s");
 }
