@@ -277,7 +277,7 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
                         ": not finite (the inputs overflow double precision)" + completeText(step);
       break;
     }
-    sink.write(step, numbers);
+    sink.write(step, data, numbers);
     outcome.steps_completed = step;
   }
   return outcome;
@@ -297,7 +297,7 @@ class CsvSink : public detail::StepSink {
   }
   const TableValues& values() const override { return tables_.values(); }
   void begin() override { tables_.open(dir_); }
-  void write(int step, const StepValues& numbers) override { tables_.writeStep(step, numbers); }
+  void write(int step, const Data&, const StepValues& numbers) override { tables_.writeStep(step, numbers); }
   /// Ends the transaction: complete, or stopped at the outcome's step and why.
   void end(const RunOutcome& outcome)
   {
@@ -326,7 +326,7 @@ class ArraySink : public detail::StepSink {
     }
   }
   const TableValues& values() const override { return values_; }
-  void write(int, const StepValues& numbers) override
+  void write(int, const Data&, const StepValues& numbers) override
   {
     for (std::size_t t = 0; t < kTableCount; ++t) {
       if (!kept_[t]) continue;

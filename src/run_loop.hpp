@@ -47,7 +47,9 @@ class StepSink {
   virtual const TableValues& values() const = 0;
   /// Called once before step 1, after the mobility check passed.
   virtual void begin() {}
-  virtual void write(int step, const StepValues& numbers) = 0;
+  /// Step `step` is complete: its state in `data` (placements, rates, reactions) and the numbers
+  /// of its tables.
+  virtual void write(int step, const Data& data, const StepValues& numbers) = 0;
 };
 
 /// Cheap checks of a configuration built by hand rather than by the parser (sizes, ids, names,

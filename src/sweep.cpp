@@ -186,7 +186,7 @@ class StackSink : public detail::StepSink {
       : values_(values), out_(out), kept_(kept) {}
   void setVariant(std::size_t v) { variant_ = v; }
   const TableValues& values() const override { return values_; }
-  void write(int step, const StepValues& numbers) override
+  void write(int step, const Data&, const StepValues& numbers) override
   {
     for (std::size_t t = 0; t < kTableCount; ++t) {
       if (!kept_[t]) continue;
