@@ -639,12 +639,17 @@ void readDriven(const Reader& r, const json& motion, bool inline_robot, double t
     };
     const Vector2 position = readMotionValue(r, r.require(d, "position", p), child(p, "position"), jt.type, to_rad);
     const Vector2 increment = value("increment", to_rad);
+    // As given, for the joints table (a driven angle is written in units.angle as the file has it).
+    const Vector2 position_given = readMotionValue(r, r.require(d, "position", p), child(p, "position"), jt.type, 1.0);
+    const Vector2 increment_given = value("increment", 1.0);
     const Vector2 velocity = value("velocity", 1.0);  // rates are always rad/s or length/s
     const Vector2 acceleration = value("acceleration", 1.0);
     int k = 0;
     for (int var : {jt.var_theta, jt.var_s}) {
       if (var < 0) continue;
       cfg.motion.push_back(DrivenMotion{var, position[k], increment[k], velocity[k], acceleration[k]});
+      cfg.motion_in_units.push_back(
+          DrivenMotion{var, position_given[k], increment_given[k], velocity[k], acceleration[k]});
       ++k;
     }
   }
@@ -679,7 +684,7 @@ void readOutput(const Reader& r, const json& doc, RunConfig& cfg)
 {
   const json* o = r.find(doc, "output");
   if (!o) return;
-  r.checkKeys(*o, "output", {"directory", "frame"});
+  r.checkKeys(*o, "output", {"directory", "frame", "tables", "every"});
   cfg.output_directory = r.string(*o, "directory", "output", "out");
   if (cfg.output_directory.empty()) r.fail("output.directory", "directory is empty");
   r.printable(cfg.output_directory, "output.directory", "path");
@@ -690,6 +695,30 @@ void readOutput(const Reader& r, const json& doc, RunConfig& cfg)
     cfg.output_frame = OutputFrame::Link;
   else
     r.fail("output.frame", "unknown frame '" + frame + "' (expected \"base\" or \"link\")");
+  if (const json* tables = r.find(*o, "tables")) {
+    r.expectArray(*tables, "output.tables");
+    if (tables->empty()) r.fail("output.tables", "no table named (leave the key out to write all)");
+    for (std::size_t i = 0; i < tables->size(); ++i) {
+      const std::string p = child("output.tables", i);
+      const json& t = (*tables)[i];
+      if (!t.is_string()) r.fail(p, std::string("expected a table name, got ") + typeName(t));
+      Table table = Table::Count;
+      try {
+        table = tableFromName(t.get<std::string>());
+      } catch (const InputError& e) {
+        r.fail(p, e.what());
+      }
+      if (std::find(cfg.output_tables.begin(), cfg.output_tables.end(), table) != cfg.output_tables.end())
+        r.fail(p, "table '" + t.get<std::string>() + "' is named twice");
+      cfg.output_tables.push_back(table);
+    }
+  }
+  if (const json* every = r.find(*o, "every")) {
+    const long long n = r.integer(*every, "output.every");
+    if (n < 1 || n > 100000000)
+      r.fail("output.every", "expected an integer from 1 to 100000000, got " + std::to_string(n));
+    cfg.output_every = static_cast<int>(n);
+  }
 }
 
 /// A number as a message shows it ("0.001", "1e+300").

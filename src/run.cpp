@@ -7,6 +7,8 @@
 #include "run_loop.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <limits>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -172,7 +174,110 @@ std::string refuseAboveBound(const Model& model, const Actuation& task, const Da
   return m.str();
 }
 
+/// joints.csv's number columns: q, qd, qdd (TableValues' layout; checked in checkRunConfig).
+constexpr std::size_t kJointsColumns = 3;
+
+/// The driven angles of the joints table from the motion as the file gives it (in units.angle,
+/// `to_rad` the factor to radians), over the conversion of the radians the step used: 60 degrees
+/// in is 60 out. An entry is used only while it is what `motion` was read from (position and
+/// increment times to_rad are motion's, to the bit): a motion edited after reading (a sweep that
+/// does not update both, a program, Python) gets the converted radians, never stale values.
+void writeDrivenAnglesAsGiven(const Model& model, const std::vector<DrivenMotion>& motion,
+                              const std::vector<DrivenMotion>& in_units, double to_rad, int step,
+                              StepValues& numbers)
+{
+  if (in_units.size() != motion.size()) return;
+  double* joints = numbers.numbers[static_cast<std::size_t>(Table::Joints)].data();
+  for (std::size_t i = 0; i < motion.size(); ++i) {
+    const DrivenMotion& m = motion[i];
+    const DrivenMotion& g = in_units[i];
+    if (g.variable != m.variable || model.variables[static_cast<std::size_t>(m.variable)].kind != VariableKind::Theta)
+      continue;
+    if (g.position * to_rad != m.position || g.increment * to_rad != m.increment) continue;
+    joints[static_cast<std::size_t>(m.variable) * kJointsColumns] = g.position + double(step - 1) * g.increment;
+  }
+}
+
+/// RunSummary, step by step, from the numbers of the tables (sized once: nothing is allocated
+/// per step).
+class SummaryAccumulator {
+ public:
+  SummaryAccumulator(const Model& model, const Actuation& task, const TableValues& tables, RunSummary& s)
+      : s_(s), reactions_columns_(tables.layout(Table::Reactions).columns()),
+        solver_rows_(tables.layout(Table::Solver).rows()), solver_columns_(tables.layout(Table::Solver).columns()),
+        loops_(model.nloops())
+  {
+    s_ = RunSummary{};
+    s_.peak_effort.assign(task.driven_variables.size(), 0.0);
+    s_.peak_effort_step.assign(task.driven_variables.size(), 0);
+    for (int v : task.driven_variables) cells_.push_back(effortCell(model, v));
+    s_.sigma_min = loops_ > 0 ? std::numeric_limits<double>::infinity() : std::numeric_limits<double>::quiet_NaN();
+  }
+
+  void add(int step, const StepValues& numbers)
+  {
+    const double* r = numbers.of(Table::Reactions);
+    for (std::size_t i = 0; i < cells_.size(); ++i) {
+      const double e = std::abs(r[static_cast<std::size_t>(cells_[i].first * reactions_columns_ + cells_[i].second)]);
+      if (e > s_.peak_effort[i] || s_.peak_effort_step[i] == 0) {
+        s_.peak_effort[i] = e;
+        s_.peak_effort_step[i] = step;
+      }
+    }
+    const double* sv = numbers.of(Table::Solver);
+    for (int row = 0; row < solver_rows_; ++row) {
+      const double* x = sv + static_cast<std::size_t>(row * solver_columns_);
+      if (loops_ > 0) {
+        if (x[kSolverSigmaMin] < s_.sigma_min) {
+          s_.sigma_min = x[kSolverSigmaMin];
+          s_.sigma_min_step = step;
+          s_.sigma_min_loop = row;
+        }
+        if (x[kSolverResidual] > s_.residual_max || s_.residual_max_step == 0) {
+          s_.residual_max = x[kSolverResidual];
+          s_.residual_max_step = step;
+        }
+      }
+      s_.wrench_imbalance_max = std::max(s_.wrench_imbalance_max, x[kSolverWrenchImbalance]);
+      s_.power_residual_max = std::max(s_.power_residual_max, x[kSolverPowerResidual]);
+    }
+  }
+
+ private:
+  RunSummary& s_;
+  int reactions_columns_, solver_rows_, solver_columns_, loops_;
+  std::vector<std::pair<int, int>> cells_;
+};
+
 }  // namespace
+
+std::string summaryText(const RunConfig& config, const RunOutcome& outcome)
+{
+  const RunSummary& s = outcome.summary;
+  std::ostringstream m;
+  m.precision(4);
+  m << outcome.steps_completed << (outcome.steps_completed == 1 ? " step" : " steps") << " in " << s.seconds << " s";
+  if (outcome.steps_completed == 0) return m.str();
+  const Model& model = config.model;
+  const auto& driven = config.actuation.driven_variables;
+  std::size_t peak = 0;
+  for (std::size_t i = 1; i < driven.size(); ++i)
+    if (s.peak_effort[i] > s.peak_effort[peak]) peak = i;
+  if (!driven.empty())
+    m << "; peak |effort| " << s.peak_effort[peak] << " at " << variableName(model, driven[peak]) << " (step "
+      << s.peak_effort_step[peak] << ")";
+  if (s.sigma_min_loop >= 0)
+    m << "; smallest sigma_min " << s.sigma_min << " (loop "
+      << quoted(model.loops[static_cast<std::size_t>(s.sigma_min_loop)].name) << ", step " << s.sigma_min_step
+      << "); largest residual " << s.residual_max << " (step " << s.residual_max_step << ")";
+  m << "; self-checks: wrench " << s.wrench_imbalance_max << ", power " << s.power_residual_max;
+  return m.str();
+}
+
+bool RunConfig::writes(Table t) const
+{
+  return output_tables.empty() || std::find(output_tables.begin(), output_tables.end(), t) != output_tables.end();
+}
 
 namespace detail {
 
@@ -198,6 +303,20 @@ void checkRunConfig(const RunConfig& config)
     if (m.variable < 0 || m.variable >= nv || !config.actuation.isDriven(m.variable))
       throw std::invalid_argument("RunConfig::motion: variable " + std::to_string(m.variable) +
                                   " is not a driven variable of the task");
+  if (!config.motion_in_units.empty()) {
+    bool same = config.motion_in_units.size() == config.motion.size();
+    for (std::size_t i = 0; same && i < config.motion.size(); ++i)
+      same = config.motion_in_units[i].variable == config.motion[i].variable;
+    if (!same)
+      throw std::invalid_argument("RunConfig::motion_in_units: expected the variables of RunConfig::motion, in its order");
+  }
+  if (config.output_every < 1)
+    throw std::invalid_argument("RunConfig::output_every: expected at least 1, got " + std::to_string(config.output_every));
+  for (std::size_t i = 0; i < config.output_tables.size(); ++i)
+    if (static_cast<std::size_t>(config.output_tables[i]) >= kTableCount ||
+        std::count(config.output_tables.begin(), config.output_tables.end(), config.output_tables[i]) != 1)
+      throw std::invalid_argument("RunConfig::output_tables: entry " + std::to_string(i) +
+                                  " is not a table, or a table named twice");
   checkPoints(config.model, config.points);
   checkLoads(config.model, config.loads);
 }
@@ -226,7 +345,7 @@ std::string mobilityMessage(const RunParts& run, const MobilityReport& r)
 }
 
 RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, VectorX& qdd,
-                    StepSink& sink, const std::atomic<int>* stop)
+                    StepSink& sink, const std::atomic<int>* stop, std::atomic<int>* steps_done)
 {
   const Model& model = run.model;
   const Actuation& task = run.task;
@@ -244,6 +363,8 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
   sink.begin();
   const TableValues& tables = sink.values();
   StepValues numbers = tables.makeStepValues();
+  SummaryAccumulator summary(model, task, tables, outcome.summary);
+  const auto start = std::chrono::steady_clock::now();
   // Step 1 from the estimates, as the mobility check's closure did.
   resetWarmStart(data);
   q = config.q_start;
@@ -269,6 +390,7 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
     computeDynamics(model, task, data, run.loads);
     const DynamicsReport dynamics = checkDynamics(model, task, data, qd, run.loads);
     tables.fillStep(data, q, qd, qdd, dynamics, numbers);
+    writeDrivenAnglesAsGiven(model, run.motion, run.motion_in_units, config.units.toRadians(), step, numbers);
     const std::string bad = tables.firstNonFinite(numbers);
     if (!bad.empty()) {
       outcome.failed_step = step;
@@ -278,8 +400,11 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
       break;
     }
     sink.write(step, data, numbers);
+    summary.add(step, numbers);
     outcome.steps_completed = step;
+    if (steps_done) steps_done->store(step, std::memory_order_relaxed);
   }
+  outcome.summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return outcome;
 }
 
@@ -291,13 +416,17 @@ namespace {
 class CsvSink : public detail::StepSink {
  public:
   CsvSink(const RunConfig& c, const std::string& dir)
-      : tables_(c.model, c.points, c.units, c.output_frame), dir_(dir)
+      : config_(c), tables_(c.model, c.points, c.units, c.output_frame), dir_(dir)
   {
     tables_.setSource(c.path);
+    tables_.select(c.output_tables, c.output_every);
   }
   const TableValues& values() const override { return tables_.values(); }
   void begin() override { tables_.open(dir_); }
-  void write(int step, const Data&, const StepValues& numbers) override { tables_.writeStep(step, numbers); }
+  void write(int step, const Data&, const StepValues& numbers) override
+  {
+    if (config_.writesStep(step)) tables_.writeStep(step, numbers);
+  }
   /// Ends the transaction: complete, or stopped at the outcome's step and why.
   void end(const RunOutcome& outcome)
   {
@@ -308,6 +437,7 @@ class CsvSink : public detail::StepSink {
   }
 
  private:
+  const RunConfig& config_;
   StepTables tables_;
   std::string dir_;
 };
@@ -316,18 +446,22 @@ class CsvSink : public detail::StepSink {
 class ArraySink : public detail::StepSink {
  public:
   ArraySink(const RunConfig& c, const std::vector<Table>& keep, RunArrays& out)
-      : values_(c.model, c.points, c.units, c.output_frame), out_(out)
+      : config_(c), values_(c.model, c.points, c.units, c.output_frame), out_(out)
   {
     for (std::size_t t = 0; t < kTableCount; ++t) {
       TableArray& a = out_.tables[t];
       a.layout = values_.layout(static_cast<Table>(t));
-      kept_[t] = keep.empty() || std::find(keep.begin(), keep.end(), static_cast<Table>(t)) != keep.end();
-      if (kept_[t]) a.values.reserve(static_cast<std::size_t>(a.layout.size()) * static_cast<std::size_t>(c.steps));
+      a.every = c.output_every;
+      kept_[t] = keep.empty() ? c.writes(static_cast<Table>(t))
+                              : std::find(keep.begin(), keep.end(), static_cast<Table>(t)) != keep.end();
+      const int written = (c.steps - 1) / c.output_every + 1;
+      if (kept_[t]) a.values.reserve(static_cast<std::size_t>(a.layout.size()) * static_cast<std::size_t>(written));
     }
   }
   const TableValues& values() const override { return values_; }
-  void write(int, const Data&, const StepValues& numbers) override
+  void write(int step, const Data&, const StepValues& numbers) override
   {
+    if (!config_.writesStep(step)) return;
     for (std::size_t t = 0; t < kTableCount; ++t) {
       if (!kept_[t]) continue;
       TableArray& a = out_.tables[t];
@@ -337,6 +471,7 @@ class ArraySink : public detail::StepSink {
   }
 
  private:
+  const RunConfig& config_;
   TableValues values_;
   RunArrays& out_;
   std::array<bool, kTableCount> kept_{};
@@ -357,14 +492,14 @@ MobilityReport checkStartMobility(const RunConfig& config, std::string* message)
 }
 
 RunOutcome runAnalysis(const RunConfig& config, const std::string& output_directory,
-                       const std::atomic<int>* stop)
+                       const std::atomic<int>* stop, std::atomic<int>* steps_done)
 {
   detail::checkRunConfig(config);
   Data data(config.model, config.actuation);
   const int nv = config.model.nv();
   VectorX q(nv), qd(nv), qdd(nv);
   CsvSink sink(config, output_directory);
-  const RunOutcome outcome = detail::runSteps(detail::RunParts(config), data, q, qd, qdd, sink, stop);
+  const RunOutcome outcome = detail::runSteps(detail::RunParts(config), data, q, qd, qdd, sink, stop, steps_done);
   sink.end(outcome);
   return outcome;
 }

@@ -30,12 +30,16 @@ struct RunParts {
   const Model& model;
   const Actuation& task;
   const std::vector<DrivenMotion>& motion;
+  /// The motion in the file's units (RunConfig::motion_in_units), for the driven angles of the
+  /// joints table; empty: the table converts `motion`'s radians.
+  const std::vector<DrivenMotion>& motion_in_units;
   const std::vector<Load>& loads;
   explicit RunParts(const RunConfig& c)
-      : config(c), model(c.model), task(c.actuation), motion(c.motion), loads(c.loads) {}
+      : config(c), model(c.model), task(c.actuation), motion(c.motion), motion_in_units(c.motion_in_units),
+        loads(c.loads) {}
   RunParts(const RunConfig& c, const Model& m, const std::vector<DrivenMotion>& mo,
-           const std::vector<Load>& l)
-      : config(c), model(m), task(c.actuation), motion(mo), loads(l) {}
+           const std::vector<DrivenMotion>& mo_units, const std::vector<Load>& l)
+      : config(c), model(m), task(c.actuation), motion(mo), motion_in_units(mo_units), loads(l) {}
 };
 
 /// Where the complete steps go: the numbers of every table, filled once per step by the run loop
@@ -66,10 +70,14 @@ std::string mobilityMessage(const RunParts& run, const MobilityReport& r);
 /// a numerical failure stops the loop and is reported in the outcome: a loop that does not close
 /// (or closes only above kMaxAcceptedResidual), a dead point, or a step whose results are not all
 /// finite (the inputs overflow double precision; RunOutcome::non_finite names the quantity). The
-/// sink gets only the steps before it. `stop` (if given) is read before each step: non-zero stops
-/// the loop there (outcome.stop_signal); already set before the first step, the sink is not begun.
+/// sink gets only the steps before it (every one: a sink that writes every output.every-th step
+/// picks them, RunConfig::writesStep). `stop` (if given) is
+/// read before each step: non-zero stops the loop there (outcome.stop_signal); already set before
+/// the first step, the sink is not begun. `steps_done` (if given) is set to the complete steps
+/// after each.
 RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, VectorX& qdd,
-                    StepSink& sink, const std::atomic<int>* stop = nullptr);
+                    StepSink& sink, const std::atomic<int>* stop = nullptr,
+                    std::atomic<int>* steps_done = nullptr);
 
 }  // namespace detail
 }  // namespace mixedloop

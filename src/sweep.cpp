@@ -153,7 +153,7 @@ struct Resolved {
 /// Sets the value of a fast target; false if the value is one the file checks would refuse (the
 /// variant then goes through them).
 bool setFast(const FastTarget& t, double x, std::vector<DrivenMotion>& motion,
-             std::vector<Load>& loads, Model* model)
+             std::vector<DrivenMotion>& motion_in_units, std::vector<Load>& loads, Model* model)
 {
   if (!std::isfinite(x)) return false;
   switch (t.kind) {
@@ -161,6 +161,11 @@ bool setFast(const FastTarget& t, double x, std::vector<DrivenMotion>& motion,
       DrivenMotion& m = motion[t.index];
       double* fields[] = {&m.position, &m.increment, &m.velocity, &m.acceleration};
       *fields[t.field] = x * t.scale;
+      if (!motion_in_units.empty()) {  // as the file would give it
+        DrivenMotion& g = motion_in_units[t.index];
+        double* given[] = {&g.position, &g.increment, &g.velocity, &g.acceleration};
+        *given[t.field] = x;
+      }
       return true;
     }
     case FastTarget::Kind::Load: {
@@ -271,7 +276,7 @@ struct Sweep {
     Data data(base.model, base.actuation);
     const int nv = base.model.nv();
     VectorX q(nv), qd(nv), qdd(nv);
-    std::vector<DrivenMotion> motion = base.motion;
+    std::vector<DrivenMotion> motion = base.motion, motion_in_units = base.motion_in_units;
     std::vector<Load> loads = base.loads;
     std::unique_ptr<Model> own_model = model_params ? std::make_unique<Model>(base.model) : nullptr;
     const Model& model = own_model ? *own_model : base.model;
@@ -281,10 +286,10 @@ struct Sweep {
       try {
         bool fast = true;
         for (std::size_t p = 0; p < params.size() && fast; ++p)
-          fast = setFast(params[p].fast, value(v, p), motion, loads, own_model.get());
+          fast = setFast(params[p].fast, value(v, p), motion, motion_in_units, loads, own_model.get());
         if (fast) {
           sink.setVariant(v);
-          o = toOutcome(detail::runSteps(detail::RunParts(base, model, motion, loads), data, q, qd, qdd, sink));
+          o = toOutcome(detail::runSteps(detail::RunParts(base, model, motion, motion_in_units, loads), data, q, qd, qdd, sink));
         } else {
           o = runFromFile(v);
         }
@@ -370,11 +375,13 @@ SweepResult runSweep(const std::string& json_text, const std::string& path,
   for (std::size_t t = 0; t < kTableCount; ++t)
     sweep.kept[t] = spec.keep.empty() || std::find(spec.keep.begin(), spec.keep.end(), static_cast<Table>(t)) != spec.keep.end();
 
-  // Sizes first, then every number NaN: the steps a variant does not complete stay NaN.
+  // Sizes first, then every number NaN: the steps a variant does not complete stay NaN. A sweep
+  // keeps every step of the tables it keeps (SweepSpec::keep), whatever output.every and
+  // output.tables say: its summary is over all complete steps (README "Sweeps").
   out.steps = base.steps;
   double numbers = 0;
   for (std::size_t t = 0; t < kTableCount; ++t)
-    if (sweep.kept[t]) numbers += double(sweep.values.layout(static_cast<Table>(t)).size()) * double(base.steps) * double(variants);
+    if (sweep.kept[t]) numbers += double(sweep.values.layout(static_cast<Table>(t)).size()) * double(out.steps) * double(variants);
   if (numbers > kMaxNumbers)
     throw InputError(path + ": sweep: " + std::to_string(variants) + " variants of " +
                      std::to_string(base.steps) + " steps hold more than 1e9 numbers; keep fewer tables (SweepSpec::keep) or split the sweep");
@@ -382,7 +389,7 @@ SweepResult runSweep(const std::string& json_text, const std::string& path,
     TableArray& a = out.tables[t];
     a.layout = sweep.values.layout(static_cast<Table>(t));
     if (!sweep.kept[t]) continue;
-    a.steps = static_cast<int>(variants) * base.steps;
+    a.steps = static_cast<int>(variants) * out.steps;
     a.values.assign(static_cast<std::size_t>(a.layout.size()) * static_cast<std::size_t>(a.steps),
                     std::numeric_limits<double>::quiet_NaN());
   }

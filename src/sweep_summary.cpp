@@ -26,15 +26,6 @@ const char* statusName(VariantOutcome::Kind k)
   return "?";
 }
 
-/// Where the effort of driven variable v is in the reactions table: (row, column).
-std::pair<int, int> effortCell(const RunConfig& c, int v)
-{
-  const Variable& var = c.model.variables[static_cast<std::size_t>(v)];
-  const auto& joint = c.model.joints[static_cast<std::size_t>(var.joint)];
-  const bool second = joint.type == JointType::Cylindrical && var.kind == VariableKind::S;
-  return {var.joint, second ? 7 : 6};
-}
-
 std::string number(double x) { return std::isnan(x) ? std::string() : formatNumber(x); }
 
 }  // namespace
@@ -71,7 +62,7 @@ void writeSweepSummary(const SweepResult& result, const RunConfig& base, const s
     const std::size_t first = static_cast<std::size_t>(v) * static_cast<std::size_t>(result.steps);
     const auto steps = static_cast<std::size_t>(o.steps_completed);
     for (int d : driven) {
-      const auto cell = effortCell(base, d);
+      const auto cell = effortCell(base.model, d);
       double peak = std::nan("");
       for (std::size_t k = 0; k < steps; ++k) {
         const double e = std::abs(reactions.values[((first + k) * static_cast<std::size_t>(rrows) + static_cast<std::size_t>(cell.first)) * static_cast<std::size_t>(rcols) + static_cast<std::size_t>(cell.second)]);

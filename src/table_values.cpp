@@ -116,6 +116,14 @@ void TableValues::fill(Table t, const Data& data, const VectorX& q, const Vector
   }
 }
 
+std::pair<int, int> effortCell(const Model& model, int variable)
+{
+  const Variable& var = model.variables[static_cast<std::size_t>(variable)];
+  const auto& joint = model.joints[static_cast<std::size_t>(var.joint)];
+  const bool second = joint.type == JointType::Cylindrical && var.kind == VariableKind::S;
+  return {var.joint, second ? 7 : 6};  // fx fy fz mx my mz effort [effort_s]
+}
+
 StepValues TableValues::makeStepValues() const
 {
   StepValues v;

@@ -114,6 +114,7 @@ StepTables::StepTables(const Model& model, const std::vector<Point>& points, con
       temporaries_(kTableCount),
       committed_bytes_(kTableCount, 0)
 {
+  written_.fill(true);
   for (std::size_t t = 0; t < kTableCount; ++t) {
     const TableLayout& l = values_.layout(static_cast<Table>(t));
     // Room for one step: the step, the labels, and at most 32 characters per number.
@@ -141,6 +142,15 @@ StepTables::~StepTables()
   }
 }
 
+void StepTables::select(const std::vector<Table>& tables, int every)
+{
+  if (open_) throw std::logic_error("StepTables::select: the tables are open");
+  if (every < 1) throw std::invalid_argument("StepTables::select: every must be at least 1");
+  for (std::size_t t = 0; t < kTableCount; ++t)
+    written_[t] = tables.empty() || std::find(tables.begin(), tables.end(), static_cast<Table>(t)) != tables.end();
+  every_ = every;
+}
+
 void StepTables::open(const std::string& directory)
 {
   if (open_) stop(last_step_ + 1, "the tables were opened again");
@@ -151,8 +161,10 @@ void StepTables::open(const std::string& directory)
   try {
     dir_->lock();
     dir_->removeTemporaries(names, true);  // under the lock, any is a killed run's
-    for (const auto& n : names) dir_->checkReplaceable(n);
+    for (std::size_t t = 0; t < names.size(); ++t)
+      if (t >= kTableCount || written_[t]) dir_->checkReplaceable(names[t]);
     for (std::size_t t = 0; t < kTableCount; ++t) {
+      if (!written_[t]) continue;
       fds_[t] = dir_->createTemporary(names[t], temporaries_[t]);
       const TableLayout& l = values_.layout(static_cast<Table>(t));
       std::string h = "step";
@@ -170,7 +182,7 @@ void StepTables::open(const std::string& directory)
     throw;
   }
   steps_committed_ = steps_buffered_ = 0;
-  last_step_ = 0;
+  last_step_ = last_committed_step_ = 0;
   open_ = true;
 }
 
@@ -191,7 +203,8 @@ void StepTables::writeStep(int step, const StepValues& numbers)
   step_prefix_size_ = static_cast<std::size_t>(
       std::to_chars(step_prefix_, step_prefix_ + sizeof step_prefix_ - 1, step).ptr - step_prefix_);
   step_prefix_[step_prefix_size_++] = ',';
-  for (std::size_t t = 0; t < kTableCount; ++t) format(t, numbers.numbers[t].data());
+  for (std::size_t t = 0; t < kTableCount; ++t)
+    if (written_[t]) format(t, numbers.numbers[t].data());
   // The step is complete: the buffers hold whole steps only. Once one of them holds a block, all
   // go to their files, so that every file ends on the same step; a failed step or an exception
   // leaves the steps before it and nothing half.
@@ -220,6 +233,7 @@ void StepTables::flushAll(int step)
     buffers_[t].clear();
   }
   steps_committed_ = steps_buffered_;
+  last_committed_step_ = last_step_;
 }
 
 void StepTables::fail(std::size_t t, int error, int step)
@@ -232,7 +246,7 @@ void StepTables::fail(std::size_t t, int error, int step)
   for (auto& b : buffers_) b.clear();
   steps_buffered_ = steps_committed_;
   for (std::size_t u = 0; u < kTableCount; ++u) {
-    if (::ftruncate(fds_[u], static_cast<off_t>(committed_bytes_[u])) == 0) continue;
+    if (!written_[u] || ::ftruncate(fds_[u], static_cast<off_t>(committed_bytes_[u])) == 0) continue;
     const int e = errno;
     const std::string name = dir_->pathOf(fileName(static_cast<Table>(u)));
     discard();
@@ -243,9 +257,10 @@ void StepTables::fail(std::size_t t, int error, int step)
                           "; nothing was put in place (the previous tables, if any, are unchanged)",
                       error);
   }
-  const std::string kept = steps_committed_ > 0
-                               ? "steps 1-" + std::to_string(steps_committed_) + " are complete in the tables"
-                               : std::string("no step is complete in the tables");
+  const std::string kept = steps_committed_ == 0 ? std::string("no step is complete in the tables")
+                           : every_ == 1 ? "steps 1-" + std::to_string(last_committed_step_) + " are complete in the tables"
+                                         : "steps 1-" + std::to_string(last_committed_step_) + ", one in every " +
+                                               std::to_string(every_) + ", are complete in the tables";
   const std::string why = what + " (at step " + std::to_string(step) + ")";
   const std::string problems = finish(false, step, why);
   throw OutputError(why + "; the tables were cut back to the last step they all hold: " + kept + " (" +
@@ -289,13 +304,19 @@ std::string StepTables::finish(bool complete, int stopped_step, const std::strin
   std::string m = "{\n  \"mlrobot_version\": " + jsonString(MIXEDLOOP_VERSION_STRING) + ",\n";
   m += "  \"status\": " + jsonString(complete ? "complete" : "stopped") + ",\n";
   m += "  \"steps_complete\": " + std::to_string(steps_committed_) + ",\n";
+  m += "  \"every\": " + std::to_string(every_) + ",\n";
+  m += "  \"last_step\": " + std::to_string(last_committed_step_) + ",\n";
   m += "  \"stopped_at_step\": " + (complete ? std::string("null") : std::to_string(stopped_step)) + ",\n";
   m += "  \"why\": " + (complete ? std::string("null") : jsonString(why)) + ",\n";
   if (!source_.empty()) m += "  \"config\": " + jsonString(source_) + ",\n";
   m += "  \"tables\": [";
-  for (std::size_t t = 0; t < kTableCount; ++t)
-    m += std::string(t ? ",\n" : "\n") + "    {\"file\": " + jsonString(fileName(static_cast<Table>(t))) +
+  bool first_table = true;
+  for (std::size_t t = 0; t < kTableCount; ++t) {
+    if (!written_[t]) continue;
+    m += std::string(first_table ? "\n" : ",\n") + "    {\"file\": " + jsonString(fileName(static_cast<Table>(t))) +
          ", \"bytes\": " + std::to_string(committed_bytes_[t]) + "}";
+    first_table = false;
+  }
   m += "\n  ]\n}\n";
   std::string manifest_temporary;
   bool manifest_ready = false;
@@ -326,6 +347,11 @@ std::string StepTables::finish(bool complete, int stopped_step, const std::strin
   if (removed != 0 && removed != ENOENT) problem(dir_->pathOf(manifestName()) + ": cannot replace", removed);
   for (std::size_t t = 0; t < kTableCount; ++t) {
     const std::string name = fileName(static_cast<Table>(t));
+    if (!written_[t]) {  // an earlier run's table that this one does not write
+      const int e = dir_->remove(name);
+      if (e != 0 && e != ENOENT) problem(dir_->pathOf(name) + ": cannot remove the earlier run's table", e);
+      continue;
+    }
     if (const int e = dir_->renameInto(temporaries_[t], name)) {
       problem(dir_->pathOf(name) + ": cannot put " + temporaries_[t] + " in its place", e);
       dir_->remove(temporaries_[t]);

@@ -18,14 +18,21 @@
 #include <CLI/CLI.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <csignal>
+#include <cstdio>
 #include <exception>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
 #include <new>
 #include <string>
+#include <thread>
 #include <vector>
+
+#include <unistd.h>
 
 namespace {
 enum ExitCode { Success = 0, Internal = 1, Usage = 2, InvalidInput = 3, Numerical = 4, OutputFailed = 5 };
@@ -49,6 +56,64 @@ void installSignalHandlers()
   sigaction(SIGTERM, &sa, nullptr);
   std::signal(SIGXFSZ, SIG_IGN);
 }
+
+/// Progress of a run on stderr, when stderr is a terminal and the run has taken more than a
+/// second: "mlrobot: step 41234 / 100000 (41%), 18750 steps/s, 3 s left", redrawn twice a second
+/// on one line and cleared at the end. Nothing at all when stderr is not a terminal.
+class Progress {
+ public:
+  Progress(int steps, const std::atomic<int>& done) : steps_(steps), done_(done)
+  {
+    if (::isatty(STDERR_FILENO)) thread_ = std::thread([this] { show(); });
+  }
+  ~Progress() { finish(); }
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+
+  /// Stops the display and clears its line (before the run's own messages).
+  void finish()
+  {
+    if (!thread_.joinable()) return;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      finished_ = true;
+    }
+    wake_.notify_one();
+    thread_.join();
+  }
+
+ private:
+  void show()
+  {
+    using clock = std::chrono::steady_clock;
+    const auto start = clock::now();
+    bool drawn = false;
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (!wake_.wait_for(lock, std::chrono::milliseconds(500), [this] { return finished_; })) {
+      const double seconds = std::chrono::duration<double>(clock::now() - start).count();
+      if (seconds < 1.0) continue;
+      const int done = done_.load(std::memory_order_relaxed);
+      const double rate = done / seconds;
+      char line[160];
+      std::snprintf(line, sizeof line, "\rmlrobot: step %d / %d (%.0f%%), %.0f steps/s, %.0f s left\033[K", done,
+                    steps_, 100.0 * done / steps_, rate, rate > 0 ? (steps_ - done) / rate : 0.0);
+      std::fputs(line, stderr);
+      std::fflush(stderr);
+      drawn = true;
+    }
+    if (drawn) {
+      std::fputs("\r\033[K", stderr);
+      std::fflush(stderr);
+    }
+  }
+
+  int steps_;
+  const std::atomic<int>& done_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool finished_ = false;
+  std::thread thread_;
+};
 
 /// "PATH=v1,v2,..." or "PATH=first:last:count" (count values evenly spaced, both ends included).
 mixedloop::SweepParameter parseSetOption(const std::string& text)
@@ -163,7 +228,17 @@ int main(int argc, char** argv)
       return Success;
     }
     const std::string dir = output_dir.empty() ? config.output_directory : output_dir;
-    const mixedloop::RunOutcome outcome = mixedloop::runAnalysis(config, dir, &g_stop);
+    std::atomic<int> steps_done{0};
+    mixedloop::RunOutcome outcome;
+    {
+      Progress progress(config.steps, steps_done);
+      outcome = mixedloop::runAnalysis(config, dir, &g_stop, &steps_done);
+    }
+    // The summary line, on every run that began: what the complete steps reached.
+    const std::string every =
+        config.output_every > 1 ? " (every " + std::to_string(config.output_every) + " steps)" : std::string();
+    std::cout << "mlrobot: " << mixedloop::summaryText(config, outcome) << "; tables in " << dir << every
+              << (outcome.ok() ? "" : " (stopped)") << "\n";
     if (outcome.stop_signal != 0) {
       std::cerr << "mlrobot: error: " << config.path << ": " << outcome.message << "\n";
       return 128 + outcome.stop_signal;
@@ -172,7 +247,6 @@ int main(int argc, char** argv)
       std::cerr << "mlrobot: error: " << config.path << ": " << outcome.message << "\n";
       return Numerical;
     }
-    std::cout << "mlrobot: " << outcome.steps_completed << " steps written to " << dir << "\n";
     return Success;
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);

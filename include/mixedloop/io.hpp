@@ -27,6 +27,15 @@ class OutputError : public std::runtime_error {
   int error_;
 };
 
+/// The step tables. To add one, add its id before Count and a fill function in table_values.cpp.
+enum class Table { Joints, Points, Links, Reactions, Solver, Count };
+constexpr std::size_t kTableCount = static_cast<std::size_t>(Table::Count);
+
+/// "joints", "points", "links", "reactions", "solver" (the CSV file names without ".csv").
+const char* tableName(Table t);
+/// The table of that name; throws InputError for another name.
+Table tableFromName(const std::string& name);
+
 enum class AngleUnit { Radian, Degree };
 enum class OutputFrame { Base, Link };
 
@@ -49,11 +58,23 @@ struct RunConfig {
   std::vector<Point> points;         ///< points of interest (links of `model`)
   std::vector<Load> loads;           ///< constant loads (links of `model`)
   std::vector<DrivenMotion> motion;  ///< radians / lengths, one entry per driven variable
+  /// The same as the file gives it: positions and increments of angles in `units.angle` (rates
+  /// are rad/s in both). The joints table writes a driven angle from these, so that 60 degrees in
+  /// is 60 out (not 59.99999999999999 from the radians). Empty, or an entry that is no longer what
+  /// `motion` was read from (edited since): the table converts `motion`'s radians.
+  std::vector<DrivenMotion> motion_in_units;
   int steps = 1;
   VectorX q_start;  ///< size nv: step-1 estimates of the unknowns (zero by default)
   SolverSettings solver;
   std::string output_directory = "out";  ///< as given: relative to the current directory
   OutputFrame output_frame = OutputFrame::Base;
+  std::vector<Table> output_tables;  ///< the tables written (output.tables), in order; empty: all
+  int output_every = 1;              ///< steps 1, 1 + n, 1 + 2n, ... are written (output.every)
+
+  /// Whether table t is written (output_tables empty, or naming it).
+  bool writes(Table t) const;
+  /// Whether step `step` (1-based) is written: (step - 1) is a multiple of output_every.
+  bool writesStep(int step) const { return (step - 1) % output_every == 0; }
 };
 
 /// Reads and validates a run configuration. Throws InputError ("FILE: joints[3].dh.a: ...").
@@ -83,6 +104,23 @@ MobilityReport checkStartMobility(const RunConfig& config, std::string* message 
 /// Human-readable topology: tree, loops, driven and unknown variables, mobility (`mlrobot check`).
 std::string describeTopology(const RunConfig& config);
 
+/// The extremes of a run's complete steps (every step, whatever output.every writes), from the
+/// numbers of its tables: what `mlrobot run` prints at the end.
+struct RunSummary {
+  /// Per driven variable (Actuation::driven_variables order): the largest |effort| and its step
+  /// (0 before any step).
+  std::vector<double> peak_effort;
+  std::vector<int> peak_effort_step;
+  double sigma_min = 0;  ///< the smallest sigma_min / sigma_max over loops and steps (NaN: no loop)
+  int sigma_min_step = 0;
+  int sigma_min_loop = -1;
+  double residual_max = 0;  ///< the largest loop residual (as solver.csv) and its step
+  int residual_max_step = 0;
+  double wrench_imbalance_max = 0;  ///< the dynamics self-checks' largest values
+  double power_residual_max = 0;
+  double seconds = 0;  ///< wall time of the step loop
+};
+
 /// What a run did.
 struct RunOutcome {
   int steps_completed = 0;        ///< complete steps written
@@ -96,6 +134,7 @@ struct RunOutcome {
   /// The first result of the failed step that is not finite ("reactions of joint 'j2'"), when the
   /// inputs overflow double precision; empty otherwise (`failure` is then Ok).
   std::string non_finite;
+  RunSummary summary;  ///< over the complete steps
   bool ok() const
   {
     return failure.status == SolveStatus::Ok && non_finite.empty() &&
@@ -118,7 +157,14 @@ struct RunOutcome {
 /// value; set before the tables are opened, nothing is written. An output that cannot be written
 /// throws OutputError once the tables have been cut back to the last step they all hold and put
 /// in place as "stopped".
+/// `steps_done`, if given, is set (relaxed) to the number of complete steps after each step, for a
+/// progress display in another thread.
 RunOutcome runAnalysis(const RunConfig& config, const std::string& output_directory,
-                       const std::atomic<int>* stop = nullptr);
+                       const std::atomic<int>* stop = nullptr, std::atomic<int>* steps_done = nullptr);
+
+/// One line on a run's complete steps (RunOutcome::summary): "10 steps in 0.002 s; peak |effort|
+/// 12.5 at 'j1' (step 7); smallest sigma_min 0.142 (loop 'j4', step 3); largest residual 3e-15
+/// (step 9); self-checks: wrench 1e-15, power 2e-14". `mlrobot run` prints it at the end.
+std::string summaryText(const RunConfig& config, const RunOutcome& outcome);
 
 }  // namespace mixedloop

@@ -13,7 +13,8 @@ namespace mixedloop {
 /// steps_completed steps (NaN where the layout has no value).
 struct TableArray {
   TableLayout layout;
-  int steps = 0;
+  int steps = 0;  ///< steps held: step i (from 0) is run step 1 + i * every
+  int every = 1;  ///< output.every
   std::vector<double> values;
   double at(int step, int row, int column) const
   {
@@ -31,8 +32,9 @@ struct RunArrays {
 };
 
 /// Runs every step of `config` as runAnalysis does and keeps the tables in memory (nothing is
-/// written). Only the tables in `keep` are filled (all by default); the others keep their layout
-/// with no steps. A mobility failure throws InputError; a numerical failure stops the run and is
+/// written), the same steps as the files: every output.every-th. Only the tables in `keep` are
+/// filled (by default those of output.tables, all when it is not given); the others keep their
+/// layout with no steps. A mobility failure throws InputError; a numerical failure stops the run and is
 /// reported in the outcome, with the complete steps before it in the tables.
 RunArrays runInMemory(const RunConfig& config, const std::vector<Table>& keep = {});
 

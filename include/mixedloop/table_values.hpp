@@ -8,18 +8,12 @@
 
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mixedloop {
 
-/// The step tables. To add one, add its id before Count and a fill function in table_values.cpp.
-enum class Table { Joints, Points, Links, Reactions, Solver, Count };
-constexpr std::size_t kTableCount = static_cast<std::size_t>(Table::Count);
-
-/// "joints", "points", "links", "reactions", "solver" (the CSV file names without ".csv").
-const char* tableName(Table t);
-/// The table of that name; throws InputError for another name.
-Table tableFromName(const std::string& name);
+// Table, kTableCount, tableName and tableFromName are in io.hpp (RunConfig names the tables).
 
 /// The shape of one table in one step: `rows()` rows, each with label fields (names, as in the CSV
 /// before the numbers) and numbers. Every step has the same rows.
@@ -36,6 +30,13 @@ struct TableLayout {
   int columns() const { return static_cast<int>(number_columns.size()); }
   int size() const { return rows() * columns(); }  ///< numbers per step
 };
+
+/// Where the effort of variable `variable` of `model` is in the reactions table: (row, column).
+/// The row is its joint's; the column `effort`, or `effort_s` for the s of a cylindrical joint.
+std::pair<int, int> effortCell(const Model& model, int variable);
+
+/// The solver table's number columns, in order.
+enum SolverColumn { kSolverIterations, kSolverResidual, kSolverSigmaMin, kSolverWrenchImbalance, kSolverPowerResidual };
 
 /// The numbers of every table for one step, as TableValues::fillStep writes them: numbers[t] holds
 /// layout(t).size() values, row-major.

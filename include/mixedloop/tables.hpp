@@ -11,6 +11,7 @@
 #include <mixedloop/table_values.hpp>
 
 #include <cstdio>
+#include <array>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -71,6 +72,12 @@ class StepTables {
   /// not touched until close() or stop(). Throws OutputError (naming the file, with the system's
   /// reason) if anything cannot be written; nothing is left but the lock file then.
   void open(const std::string& directory);
+
+  /// Writes only these tables (output.tables; all by default): the others get no file, and at the
+  /// end their files of an earlier run in the directory are removed, so the directory holds one
+  /// run. `every` (output.every) is recorded in run.json: the caller writes every n-th step. Before
+  /// open().
+  void select(const std::vector<Table>& tables, int every = 1);
 
   /// Formats the rows of step `step` from the state after analyzeKinematics and computeDynamics
   /// (whose report is `dynamics`) and appends them to every table. If a file cannot be written,
@@ -169,6 +176,9 @@ class StepTables {
   std::vector<std::string> temporaries_;    ///< their names in the directory
   std::vector<long long> committed_bytes_;  ///< bytes in each file: whole steps, steps_committed_ of them
   long long steps_committed_ = 0;           ///< steps every file holds
+  int last_committed_step_ = 0;             ///< the number of the last of them
+  std::array<bool, kTableCount> written_;   ///< the tables select() keeps (all by default)
+  int every_ = 1;
   long long steps_buffered_ = 0;            ///< steps in the files and the buffers
   int last_step_ = 0;                       ///< the number of the last step written
   int finish_error_ = 0;                    ///< the first errno of the last finish()

@@ -19,6 +19,8 @@ class Table:
     columns) for a sweep; NaN where the CSV field is empty (``present`` is False there) and on the
     steps a run did not complete. ``labels[r]`` are the label fields of row r (e.g. ``("J2",
     "theta")`` for the joints table), ``columns`` the number columns (e.g. ``["q", "qd", "qdd"]``).
+    With ``output.every`` n, held step i (from 0) is run step ``1 + i * n`` (``every``; ``steps``
+    gives the run step of each).
     """
 
     name: str
@@ -28,6 +30,12 @@ class Table:
     integer_columns: List[bool]
     present: np.ndarray
     values: np.ndarray
+    every: int = 1
+
+    @property
+    def steps(self) -> np.ndarray:
+        """The run step of each held step: 1, 1 + every, 1 + 2 every, ..."""
+        return 1 + np.arange(self.values.shape[-3]) * self.every
 
     @property
     def rows(self) -> int:
@@ -69,7 +77,7 @@ class Table:
             data["variant"] = variant
             for name, col in variant_columns.items():
                 data[name] = np.asarray(col)[variant]
-        data["step"] = np.tile(np.repeat(np.arange(1, steps + 1), rows), variants)
+        data["step"] = np.tile(np.repeat(1 + np.arange(steps) * self.every, rows), variants)
         for i, name in enumerate(self.label_columns):
             data[name] = np.tile(np.array([lab[i] for lab in self.labels], dtype=object), variants * steps)
         flat = v.reshape(n, cols)
@@ -93,7 +101,7 @@ def table_from_core(array, shape_prefix: Sequence[int], copy: bool) -> Table:
         values = np.array(values)
     values = values.reshape(tuple(shape_prefix) + (layout.rows, layout.columns))
     return Table(layout.name, list(layout.label_columns), labels, list(layout.number_columns),
-                 list(layout.integer_columns), np.array(layout.present), values)
+                 list(layout.integer_columns), np.array(layout.present), values, array.every)
 
 
 @dataclass

@@ -53,8 +53,9 @@ def run(config, keep: Iterable[str] = (), check: bool = True) -> RunResult:
     """Runs every step of a run configuration as ``mlrobot run`` does, the tables kept in memory.
 
     ``config`` is a path or a RunConfig (load_config); ``keep`` names the tables kept ("joints",
-    "points", "links", "reactions", "solver"; all when empty). The numbers are those of the CSV
-    files, bit for bit. Raises InputError as the CLI does (a bad file, a mobility failure) and,
+    "points", "links", "reactions", "solver"; when empty, those of ``output.tables``, all if it is
+    not given). The steps are those the CSV files hold (every ``output.every``-th; ``Table.steps``
+    gives their numbers), and the numbers are those of the files, bit for bit. Raises InputError as the CLI does (a bad file, a mobility failure) and,
     with ``check``, NumericalError on a failed step (its ``result`` holds the completed steps);
     without ``check`` the failure is only in ``result.outcome``. The GIL is released meanwhile.
     """
@@ -77,7 +78,7 @@ def _run_result(arrays, config, keep: List[str]) -> RunResult:
     message = f"{config.path}: {out.message}" if out.message else ""
     outcome = Outcome("ok" if out.ok else "numerical", out.steps_completed, out.failed_step, message)
     tables = {}
-    for name in keep or TABLES:
+    for name in keep or list(config.output_tables) or TABLES:
         t = arrays.table(name)
         # A view of the C++ arrays, kept alive by the view (no copy); no rows if no step completed.
         tables[name] = table_from_core(t, (t.steps,), copy=False)

@@ -698,6 +698,16 @@ NB_MODULE(_core, m)
       .def_rw("solver", &RunConfig::solver, "Loop closure settings.")
       .def_rw("output_directory", &RunConfig::output_directory, "output.directory, as given.")
       .def_rw("output_frame", &RunConfig::output_frame, "The frame of the tables' vectors.")
+      .def_prop_ro(
+          "output_tables",
+          [](const RunConfig& c) {
+            std::vector<std::string> n;
+            for (Table t : c.output_tables) n.push_back(tableName(t));
+            return n;
+          },
+          "output.tables: the tables written (names; empty: all).")
+      .def_prop_ro("output_every", [](const RunConfig& c) { return c.output_every; },
+                   "output.every: steps 1, 1 + n, ... are written and kept by run().")
       .def_prop_ro("length_unit", [](const RunConfig& c) { return c.units.length; }, "units.length (a label).")
       .def_prop_ro("angle_unit", [](const RunConfig& c) { return c.units.angle == AngleUnit::Degree ? "deg" : "rad"; },
                    "units.angle: 'deg' or 'rad' (the tables' joint positions).")
@@ -762,6 +772,8 @@ NB_MODULE(_core, m)
   nb::class_<TableArray>(m, "TableArray", "One table of a run in memory.")
       .def_ro("layout", &TableArray::layout, "The table's layout.")
       .def_ro("steps", &TableArray::steps, "Steps held.")
+      .def_ro("every", &TableArray::every,
+              "output.every: held step i (from 0) is run step 1 + i * every (1 for sweeps).")
       .def_prop_ro(
           "values",
           [](nb::handle self) {

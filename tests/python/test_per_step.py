@@ -11,6 +11,7 @@ Jacobian), J_loop qd = 0 for the solved rates.
 """
 import csv
 import gc
+import json
 import math
 import pathlib
 import subprocess
@@ -72,11 +73,19 @@ def thesis_run():
 
 # ---- the step loop against run() ---------------------------------------------------------------
 
-def table_q(config, q):
-    """q in the joints table's units (angles in config.angle_unit), as the C++ converts it."""
+def table_q(config, q, step):
+    """q in the joints table's units (angles in config.angle_unit), as the C++ converts it; a
+    driven angle as the file gives it: position + (step - 1) * increment, from the JSON."""
     factor = 1.0 / (math.pi / 180.0) if config.angle_unit == "deg" else 1.0
     theta = np.array([kind == "theta" for _, kind in config.model.variables])
-    return np.where(theta, q * factor, q)
+    out = np.where(theta, q * factor, q)
+    given = json.loads(pathlib.Path(config.path).read_text())["motion"]["driven"]
+    names = [name for name, _ in config.model.variables]
+    for d in given:
+        v = names.index(d["joint"])  # revolute joints here: one variable each
+        if theta[v]:
+            out[v] = d["position"] + (step - 1) * d.get("increment", 0.0)
+    return out
 
 
 def effort_column(model, effort):
@@ -109,7 +118,7 @@ def test_python_loop_matches_run_bit_for_bit(thesis, thesis_run):
         ml.compute_dynamics(m, task, data, thesis.loads)
         report = ml.check_dynamics(m, task, data, qd, thesis.loads)
         k = step - 1
-        assert bits(table_q(thesis, q)) == bits(joints.column("q")[k]), f"q, step {step}"
+        assert bits(table_q(thesis, q, step)) == bits(joints.column("q")[k]), f"q, step {step}"
         assert bits(qd) == bits(joints.column("qd")[k]), f"qd, step {step}"
         assert bits(qdd) == bits(joints.column("qdd")[k]), f"qdd, step {step}"
         assert bits(effort_column(m, data.effort)) == bits(reactions.column("effort")[k]), f"effort, step {step}"
