@@ -4,6 +4,9 @@
 //   mlrobot check CONFIG          validate, print the topology and the mobility
 //   mlrobot sweep CONFIG --set PATH=VALUES... [--zip] [-j N] [-o DIR]
 //                                 run variants on every core, write DIR/sweep.csv
+//   mlrobot compare CONFIG [-o DIR] [--keep LINK...]
+//                                 the open-loop equivalent's efforts beside the mixed-loop
+//                                 robot's: DIR/compare.csv and a summary on stdout
 //
 // Exit codes: 0 success; 2 usage; 3 invalid input (file, schema, topology, mobility);
 // 4 numerical failure (dead point, no convergence); 5 output could not be written (the system's
@@ -11,6 +14,7 @@
 // then hold the complete steps and run.json says "stopped"); 1 internal error.
 // Diagnostics on stderr as "mlrobot: error: FILE: what".
 
+#include <mixedloop/compare.hpp>
 #include <mixedloop/io.hpp>
 #include <mixedloop/mixedloop.hpp>
 #include <mixedloop/sweep.hpp>
@@ -126,8 +130,37 @@ int main(int argc, char** argv)
   sweep->add_option("-o,--output", output_dir,
                     "Output directory for sweep.csv (default: output.directory of the configuration)");
 
+  std::vector<std::string> keep_links;
+  CLI::App* compare = app.add_subcommand(
+      "compare", "Run the robot and its open-loop equivalent through the same motion and compare their "
+                 "efforts (compare.csv, and peak and RMS per actuator on stdout)");
+  compare->add_option("CONFIG", config_path, "Run configuration (JSON, \"mlrobot\": 1)")->required();
+  compare->add_option("-o,--output", output_dir,
+                      "Output directory for compare.csv (default: output.directory of the configuration)");
+  compare->add_option("--keep", keep_links,
+                      "A loop link to keep in the open-loop equivalent although it carries no load (and the "
+                      "tree path to it); may be repeated");
+
   try {
     app.parse(argc, argv);
+    if (compare->parsed()) {
+      std::signal(SIGXFSZ, SIG_IGN);
+      const mixedloop::RunConfig config = mixedloop::loadRunConfig(config_path);
+      mixedloop::CompareOptions options;
+      options.keep_links = keep_links;
+      const mixedloop::CompareResult result = mixedloop::runComparison(config, options);
+      const std::string dir = output_dir.empty() ? config.output_directory : output_dir;
+      const std::string table = (std::filesystem::path(dir) / "compare.csv").string();
+      mixedloop::writeComparisonTable(result, config, table);
+      std::cout << "mlrobot: compare " << config.path << ": the robot against its open-loop equivalent, "
+                << result.steps << " step" << (result.steps == 1 ? "" : "s") << " written to " << table << "\n"
+                << mixedloop::describeComparison(result, config);
+      if (!result.outcome.ok()) {
+        std::cerr << "mlrobot: error: " << config.path << ": " << result.outcome.message << "\n";
+        return Numerical;
+      }
+      return Success;
+    }
     if (sweep->parsed()) {
       std::signal(SIGXFSZ, SIG_IGN);
       mixedloop::SweepSpec spec;
