@@ -271,6 +271,64 @@ TEST_CASE("runComparison: the palletizing arm's open-loop efforts against KDL, a
   WARN("palletizing arm (library): open-loop efforts against KDL, worst relative difference " << worst);
 }
 
+TEST_CASE("open-loop equivalent: the actuators' power differs by the dropped links' energy rate")
+{
+  // Mixed: sum(effort qd) + P_loads = d/dt(energy of every link); open-loop: the same over the
+  // kept links, which move alike and bear every load. So the difference of the two actuator
+  // powers is the rate of change of the dropped links' kinetic and potential energy, computed
+  // here from their mass properties and the mixed-loop run's twists.
+  for (const char* file : {"data/kulkarni1985/config.json", "data/examples/palletizing_arm.json"}) {
+    INFO(file);
+    const RunConfig c = loadRunConfig(sourcePath(file));
+    const Model& m = c.model;
+    const OpenLoopEquivalent eq = makeOpenLoopEquivalent(m, c.loads);
+    REQUIRE(!eq.dropped_links.empty());
+    Data data(m, c.actuation), open(eq.model, eq.task);
+    VectorX q = c.q_start, qd = VectorX::Zero(m.nv()), qdd = VectorX::Zero(m.nv());
+    VectorX qo(eq.model.nv()), qdo(eq.model.nv()), qddo(eq.model.nv());
+    double worst = 0;
+    for (int step = 1; step <= c.steps; ++step) {
+      setDrivenState(c.motion, step, q, qd, qdd);
+      REQUIRE(analyzeKinematics(m, c.actuation, data, q, qd, qdd, c.solver));
+      computeDynamics(m, c.actuation, data, c.loads);
+      openLoopState(eq, q, qo);
+      openLoopState(eq, qd, qdo);
+      openLoopState(eq, qdd, qddo);
+      REQUIRE(analyzeKinematics(eq.model, eq.task, open, qo, qdo, qddo));
+      computeDynamics(eq.model, eq.task, open, eq.loads);
+      double p_mixed = 0, p_open = 0, scale = 0;
+      for (int v : c.actuation.driven_variables) {
+        p_mixed += data.effort[v] * qd[v];
+        scale += std::abs(data.effort[v] * qd[v]);
+      }
+      for (int v : eq.task.driven_variables) {
+        p_open += open.effort[v] * qdo[v];
+        scale += std::abs(open.effort[v] * qdo[v]);
+      }
+      double rate = 0;
+      for (int l : eq.dropped_links) {
+        const auto& in = m.links[static_cast<std::size_t>(l)].inertia;
+        const Transform& T = data.oMi[static_cast<std::size_t>(l)];
+        const Vector6& V = data.v[static_cast<std::size_t>(l)];
+        const Vector6& A = data.a[static_cast<std::size_t>(l)];
+        const Vector3 w = V.tail<3>(), alpha = A.tail<3>();
+        const Vector3 x = T * in.com;                       // centre of mass, base frame
+        const Vector3 vc = V.head<3>() + w.cross(x);
+        const Vector3 ac = A.head<3>() + alpha.cross(x) + w.cross(vc);
+        const Matrix3 Iw = T.linear() * in.inertia * T.linear().transpose();
+        const double term = in.mass * vc.dot(ac - m.gravity) + w.dot(Iw * alpha);
+        rate += term;
+        scale += std::abs(in.mass * vc.dot(ac)) + std::abs(in.mass * vc.dot(m.gravity)) + std::abs(w.dot(Iw * alpha));
+      }
+      const double diff = std::abs((p_mixed - p_open) - rate) / scale;
+      INFO("step " << step << ": mixed power " << p_mixed << ", open-loop " << p_open << ", dropped links' energy rate " << rate);
+      CHECK(diff < 1e-12);
+      worst = std::max(worst, diff);
+    }
+    WARN(file << ": actuator powers against the dropped links' energy rate, largest relative difference " << worst);
+  }
+}
+
 TEST_CASE("open-loop equivalent: argument checks, and a float Model")
 {
   const RunConfig c = loadRunConfig(sourcePath("data/examples/palletizing_arm.json"));
