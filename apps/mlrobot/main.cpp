@@ -139,7 +139,8 @@ int main(int argc, char** argv)
                       "Output directory for compare.csv (default: output.directory of the configuration)");
   compare->add_option("--keep", keep_links,
                       "A loop link to keep in the open-loop equivalent although it carries no load (and the "
-                      "tree path to it); may be repeated");
+                      "tree path to it); one link per --keep, which may be repeated")
+      ->allow_extra_args(false);
 
   try {
     app.parse(argc, argv);

@@ -266,6 +266,10 @@ TEST_CASE("compare: --keep keeps a loop link (the four-bar's coupler as a two-jo
   CHECK(t.rows[1].at("joint") == "j2");
   CHECK(t.rows[1].at("effort_mixed").empty());
   CHECK(!t.rows[1].at("effort_open").empty());
+  // One link per --keep: the configuration may follow it.
+  const auto before = mlrobot({"compare", "--keep", "coupler", four_bar, "-o", dir}, "four_bar_keep_first");
+  CHECK(before.exit_code == 0);
+  CHECK(readCsv(dir + "/compare.csv").rows.size() == 20);
   const auto bad = mlrobot({"compare", four_bar, "--keep", "nosuch", "-o", dir}, "four_bar_bad");
   CHECK(bad.exit_code == 3);
   CHECK(bad.err == "mlrobot: error: " + four_bar + ": no link 'nosuch' to keep in the open-loop equivalent\n");
