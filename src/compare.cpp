@@ -272,7 +272,9 @@ std::string describeComparison(const CompareResult& result, const RunConfig& con
       std::vector<std::string> loops;
       for (int l : set.loops) loops.push_back(quoted(m.loops[static_cast<std::size_t>(l)].name));
       s << (set.loops.size() > 1 ? "loops " : "loop ") << list(loops) << ": the mixed-loop robot's "
-        << list(names(m, set.mixed)) << " against the open-loop robot's " << list(names(m, set.open)) << "\n";
+        << (set.mixed.empty() ? std::string("none (its drivers are driven in both robots)") : list(names(m, set.mixed)))
+        << " against the open-loop robot's "
+        << (set.open.empty() ? std::string("none (its unknowns were dropped)") : list(names(m, set.open))) << "\n";
     }
   }
   s << "efforts over " << result.steps << " step" << (result.steps == 1 ? "" : "s")

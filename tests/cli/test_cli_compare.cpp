@@ -258,7 +258,7 @@ TEST_CASE("compare: --keep keeps a loop link (the four-bar's coupler as a two-jo
   const auto kept = mlrobot({"compare", four_bar, "--keep", "coupler", "-o", dir}, "four_bar_keep");
   INFO(kept.err);
   REQUIRE(kept.exit_code == 0);
-  CHECK(has(kept.out, "loop 'j4': the mixed-loop robot's none against the open-loop robot's 'j2'"));
+  CHECK(has(kept.out, "loop 'j4': the mixed-loop robot's none (its drivers are driven in both robots) against the open-loop robot's 'j2'"));
   const auto t = readCsv(dir + "/compare.csv");
   REQUIRE(t.rows.size() == 20);
   CHECK(t.rows[0].at("joint") == "j1");
