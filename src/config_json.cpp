@@ -15,7 +15,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <cstdlib>
 #include <initializer_list>
+#include <limits>
 #include <map>
 #include <set>
 #include <unordered_map>
@@ -609,7 +611,7 @@ int readSteps(const Reader& r, const json& motion)
 }
 
 /// "motion.driven": the task (which joints are driven) and the motion of every driven variable.
-void readDriven(const Reader& r, const json& motion, bool inline_robot, double to_rad, RunConfig& cfg)
+void readDriven(const Reader& r, const json& motion, bool inline_robot, double to_rad, bool timed, RunConfig& cfg)
 {
   const Model& m = cfg.model;
   const json& driven = r.require(motion, "driven", "motion");
@@ -618,7 +620,14 @@ void readDriven(const Reader& r, const json& motion, bool inline_robot, double t
   for (std::size_t i = 0; i < driven.size(); ++i) {
     const std::string p = child("motion.driven", i);
     const json& d = driven[i];
-    r.checkKeys(d, p, {"joint", "position", "increment", "velocity", "acceleration", "description"});
+    if (timed) {
+      for (const char* k : {"position", "increment", "velocity", "acceleration"})
+        if (r.find(d, k))
+          r.fail(child(p, k), "motion.trajectory gives the driven motion: a driven entry names its joint only");
+      r.checkKeys(d, p, {"joint", "description"});
+    } else {
+      r.checkKeys(d, p, {"joint", "position", "increment", "velocity", "acceleration", "description"});
+    }
     r.description(d, p);
     joints.push_back(r.name(d, "joint", p));
   }
@@ -632,6 +641,13 @@ void readDriven(const Reader& r, const json& motion, bool inline_robot, double t
     const std::string p = child("motion.driven", i);
     const json& d = driven[i];
     const auto& jt = m.joints[static_cast<std::size_t>(joint_index.find(joints[i]))];
+    if (timed) {
+      if (jt.type == JointType::Cylindrical)
+        r.fail(child(p, "joint"), "joint '" + jt.name + "' is cylindrical: motion.trajectory drives joints of one variable");
+      const int var = jt.var_theta >= 0 ? jt.var_theta : jt.var_s;
+      cfg.motion.push_back(DrivenMotion{var, 0.0, 0.0, 0.0, 0.0});  // the trajectory gives the values
+      continue;
+    }
     const Vector2 zero = Vector2::Zero();
     auto value = [&](const char* key, double angle) {
       const json* v = r.find(d, key);
@@ -729,6 +745,169 @@ std::string shortNumber(double x)
   return buf;
 }
 
+/// The CSV form of motion.trajectory: a `time` column, then one column per driven joint (named by
+/// the joint), one row per sample; every field a finite number, times strictly increasing.
+std::vector<PiecewisePolynomial> readTrajectoryCsv(const Reader& r, const std::string& key, const std::string& file,
+                                                   const std::vector<std::string>& joints)
+{
+  std::string text;
+  try {
+    text = detail::readInputFile(file, "the trajectory file");
+  } catch (const InputError& e) {
+    r.fail(key, e.what());
+  }
+  auto where = [&](std::size_t line) { return key + ": " + file + ": line " + std::to_string(line); };
+  std::vector<std::vector<std::string>> rows;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(start, end - start);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    start = end + 1;
+    if (line.empty()) continue;
+    std::vector<std::string> fields;
+    std::size_t f = 0;
+    while (true) {
+      const std::size_t comma = line.find(',', f);
+      std::string field = line.substr(f, comma == std::string::npos ? std::string::npos : comma - f);
+      const auto a = field.find_first_not_of(" \t"), b = field.find_last_not_of(" \t");
+      fields.push_back(a == std::string::npos ? std::string() : field.substr(a, b - a + 1));
+      if (comma == std::string::npos) break;
+      f = comma + 1;
+    }
+    rows.push_back(std::move(fields));
+  }
+  if (rows.empty()) r.fail(key, file + ": the file is empty (expected a header `time,JOINT,...` and samples)");
+  const std::vector<std::string>& header = rows[0];
+  if (header[0] != "time") r.fail(key, where(1) + ": the first column must be `time`, got '" + header[0] + "'");
+  std::vector<int> column_of(joints.size(), -1);
+  for (std::size_t c = 1; c < header.size(); ++c) {
+    const auto it = std::find(joints.begin(), joints.end(), header[c]);
+    if (it == joints.end())
+      r.fail(key, where(1) + ": column '" + header[c] + "' is not a driven joint (motion.driven)");
+    auto& col = column_of[static_cast<std::size_t>(it - joints.begin())];
+    if (col >= 0) r.fail(key, where(1) + ": column '" + header[c] + "' is given twice");
+    col = static_cast<int>(c);
+  }
+  for (std::size_t j = 0; j < joints.size(); ++j)
+    if (column_of[j] < 0) r.fail(key, where(1) + ": no column for the driven joint '" + joints[j] + "'");
+  if (rows.size() < 3) r.fail(key, file + ": at least two samples are needed, got " + std::to_string(rows.size() - 1));
+  std::vector<double> times;
+  std::vector<std::vector<double>> values(joints.size());
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    if (rows[i].size() != header.size())
+      r.fail(key, where(i + 1) + ": " + std::to_string(rows[i].size()) + " fields, the header has " +
+                      std::to_string(header.size()));
+    auto number = [&](std::size_t c) {
+      const std::string& field = rows[i][c];
+      char* end = nullptr;
+      const double x = std::strtod(field.c_str(), &end);
+      if (field.empty() || end != field.c_str() + field.size() || !std::isfinite(x))
+        r.fail(key, where(i + 1) + ", column '" + header[c] + "': '" + field + "' is not a finite number");
+      return x;
+    };
+    times.push_back(number(0));
+    if (times.size() > 1 && !(times.back() > times[times.size() - 2]))
+      r.fail(key, where(i + 1) + ": times must increase (" + rows[i][0] + " after " + rows[i - 1][0] + ")");
+    for (std::size_t j = 0; j < joints.size(); ++j) values[j].push_back(number(static_cast<std::size_t>(column_of[j])));
+  }
+  std::vector<PiecewisePolynomial> out;
+  for (std::size_t j = 0; j < joints.size(); ++j) out.push_back(naturalCubicSpline(times, values[j]));
+  return out;
+}
+
+/// The segment form of motion.trajectory: {JOINT: [{"duration": T, "polynomial": [c0, c1, ...]}, ...]},
+/// each segment's polynomial in the time since its start; consecutive segments must meet.
+PiecewisePolynomial readTrajectorySegments(const Reader& r, const json& segments, const std::string& p)
+{
+  r.expectArray(segments, p);
+  if (segments.empty()) r.fail(p, "no segment");
+  PiecewisePolynomial poly;
+  poly.breaks.push_back(0.0);
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    const std::string sp = child(p, i);
+    const json& seg = segments[i];
+    r.expectObject(seg, sp);
+    r.checkKeys(seg, sp, {"duration", "polynomial", "description"});
+    r.description(seg, sp);
+    const double duration = r.number(r.require(seg, "duration", sp), child(sp, "duration"));
+    if (!(duration > 0)) r.fail(child(sp, "duration"), "expected a positive duration (seconds)");
+    const json& c = r.require(seg, "polynomial", sp);
+    r.expectArray(c, child(sp, "polynomial"));
+    if (c.empty() || c.size() > 16)
+      r.fail(child(sp, "polynomial"), "expected 1 to 16 coefficients (lowest degree first), got " + std::to_string(c.size()));
+    std::vector<double> coefficients;
+    for (std::size_t k = 0; k < c.size(); ++k) coefficients.push_back(r.number(c[k], child(child(sp, "polynomial"), k)));
+    if (i > 0) {  // the previous segment's end value must be this one's start
+      double x = 0, xd = 0, xdd = 0;
+      PiecewisePolynomial last;
+      last.breaks = {0.0, poly.breaks.back() - poly.breaks[poly.breaks.size() - 2]};
+      last.coefficients = {poly.coefficients.back()};
+      last.evaluate(last.breaks[1], x, xd, xdd);
+      if (std::abs(x - coefficients[0]) > 1e-9 * std::max(1.0, std::abs(x)))
+        r.fail(child(sp, "polynomial"), "starts at " + shortNumber(coefficients[0]) + " where the previous segment ends at " +
+                                            shortNumber(x) + ": the position must be continuous");
+    }
+    poly.coefficients.push_back(std::move(coefficients));
+    poly.breaks.push_back(poly.breaks.back() + duration);
+  }
+  return poly;
+}
+
+/// motion.time_step and motion.trajectory (segments per joint, or a CSV file relative to the
+/// configuration), and the number of steps they give.
+void readTrajectory(const Reader& r, const json& motion, const std::string& base_dir, double to_rad, RunConfig& cfg)
+{
+  const json* dt = r.find(motion, "time_step");
+  const json* tr = r.find(motion, "trajectory");
+  if (!dt) r.fail("motion", "motion.trajectory needs motion.time_step (seconds between steps)");
+  if (!tr) r.fail("motion", "motion.time_step needs motion.trajectory (the driven joints' motion in time)");
+  Trajectory& t = cfg.trajectory;
+  t.time_step = r.number(*dt, "motion.time_step");
+  if (!(t.time_step > 0)) r.fail("motion.time_step", "expected a positive number of seconds");
+  const Model& m = cfg.model;
+  std::vector<std::string> joints;
+  for (const DrivenMotion& d : cfg.motion)
+    joints.push_back(m.joints[static_cast<std::size_t>(m.variables[static_cast<std::size_t>(d.variable)].joint)].name);
+  std::vector<PiecewisePolynomial> polys;
+  if (tr->is_string()) {
+    const std::string file = tr->get<std::string>();
+    r.printable(file, "motion.trajectory", "path");
+    const std::filesystem::path path = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file)
+                                                                                 : std::filesystem::path(base_dir) / file;
+    polys = readTrajectoryCsv(r, "motion.trajectory", path.lexically_normal().string(), joints);
+  } else {
+    r.expectObject(*tr, "motion.trajectory");
+    for (auto it = tr->begin(); it != tr->end(); ++it)
+      if (std::find(joints.begin(), joints.end(), it.key()) == joints.end())
+        r.fail(child("motion.trajectory", it.key()), "'" + it.key() + "' is not a driven joint (motion.driven)");
+    for (const std::string& j : joints) {
+      const json* segments = r.find(*tr, j.c_str());
+      if (!segments) r.fail("motion.trajectory", "no trajectory for the driven joint '" + j + "'");
+      polys.push_back(readTrajectorySegments(r, *segments, child("motion.trajectory", j)));
+    }
+  }
+  double end = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < polys.size(); ++i) {
+    polys[i].variable = cfg.motion[i].variable;
+    polys[i].scale = m.variables[static_cast<std::size_t>(polys[i].variable)].kind == VariableKind::Theta ? to_rad : 1.0;
+    end = std::min(end, polys[i].end());
+  }
+  t.start_time = polys.empty() ? 0.0 : polys.front().start();
+  const double span = (end - t.start_time) / t.time_step;
+  if (!(span < 1e8)) r.fail("motion.time_step", "the trajectory spans more than 1e8 steps");
+  const int available = static_cast<int>(std::floor(span + 1e-9)) + 1;
+  if (r.find(motion, "steps")) {
+    if (cfg.steps > available)
+      r.fail("motion.steps", std::to_string(cfg.steps) + " steps of " + shortNumber(t.time_step) + " s go past the end of the trajectory at " +
+                                 shortNumber(end) + " s (" + std::to_string(available) + " steps fit)");
+  } else {
+    cfg.steps = available;
+  }
+  t.driven = std::move(polys);
+}
+
 SolverSettings readSolver(const Reader& r, const json& doc)
 {
   SolverSettings solver;
@@ -781,10 +960,12 @@ RunConfig parseRunConfig(const std::string& json_text, const std::string& path,
   cfg.model = readRobot(r, doc, base_dir, to_rad, cfg.name);
 
   const json& motion = r.require(doc, "motion", "");
-  r.checkKeys(motion, "motion", {"steps", "driven", "estimates", "description"});
+  r.checkKeys(motion, "motion", {"steps", "driven", "estimates", "description", "time_step", "trajectory"});
   r.description(motion, "motion");
-  cfg.steps = readSteps(r, motion);
-  readDriven(r, motion, inline_robot, to_rad, cfg);
+  const bool timed = r.find(motion, "time_step") || r.find(motion, "trajectory");
+  if (!timed || r.find(motion, "steps")) cfg.steps = readSteps(r, motion);
+  readDriven(r, motion, inline_robot, to_rad, timed, cfg);
+  if (timed) readTrajectory(r, motion, base_dir, to_rad, cfg);
   cfg.points = readPoints(r, doc, cfg.model, inline_robot);
   cfg.loads = readLoads(r, doc, cfg.model, inline_robot);
   try {

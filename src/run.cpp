@@ -249,7 +249,40 @@ class SummaryAccumulator {
   std::vector<std::pair<int, int>> cells_;
 };
 
+/// The driven angles of the joints table from the trajectory, in units.angle as it gives them.
+void writeTrajectoryAngles(const Model& model, const Trajectory& trajectory, int step, StepValues& numbers)
+{
+  double* joints = numbers.numbers[static_cast<std::size_t>(Table::Joints)].data();
+  const double t = trajectory.timeOf(step);
+  for (const PiecewisePolynomial& p : trajectory.driven) {
+    if (model.variables[static_cast<std::size_t>(p.variable)].kind != VariableKind::Theta) continue;
+    double x = 0, xd = 0, xdd = 0;
+    p.evaluate(t, x, xd, xdd);
+    joints[static_cast<std::size_t>(p.variable) * kJointsColumns] = x;
+  }
+}
+
 }  // namespace
+
+namespace detail {
+
+void setDrivenStep(const RunParts& run, int step, VectorX& q, VectorX& qd, VectorX& qdd)
+{
+  if (!run.trajectory.active()) {
+    setDrivenState(run.motion, step, q, qd, qdd);
+    return;
+  }
+  const double t = run.trajectory.timeOf(step);
+  for (const PiecewisePolynomial& p : run.trajectory.driven) {
+    double x = 0, xd = 0, xdd = 0;
+    p.evaluate(t, x, xd, xdd);
+    q[p.variable] = x * p.scale;
+    qd[p.variable] = xd * p.scale;
+    qdd[p.variable] = xdd * p.scale;
+  }
+}
+
+}  // namespace detail
 
 std::string summaryText(const RunConfig& config, const RunOutcome& outcome)
 {
@@ -310,6 +343,20 @@ void checkRunConfig(const RunConfig& config)
     if (!same)
       throw std::invalid_argument("RunConfig::motion_in_units: expected the variables of RunConfig::motion, in its order");
   }
+  if (config.trajectory.active()) {
+    const Trajectory& t = config.trajectory;
+    bool same = t.driven.size() == config.motion.size() && std::isfinite(t.time_step) && std::isfinite(t.start_time);
+    for (std::size_t i = 0; same && i < t.driven.size(); ++i) {
+      const PiecewisePolynomial& p = t.driven[i];
+      same = p.variable == config.motion[i].variable && p.breaks.size() >= 2 &&
+             p.coefficients.size() + 1 == p.breaks.size() &&
+             t.timeOf(config.steps) <= p.end() + 1e-9 * t.time_step && p.start() <= t.start_time;
+      for (const auto& c : p.coefficients) same = same && !c.empty();
+    }
+    if (!same)
+      throw std::invalid_argument("RunConfig::trajectory: expected one polynomial per entry of RunConfig::motion, in "
+                                  "its order, each covering steps 1 to RunConfig::steps");
+  }
   if (config.output_every < 1)
     throw std::invalid_argument("RunConfig::output_every: expected at least 1, got " + std::to_string(config.output_every));
   for (std::size_t i = 0; i < config.output_tables.size(); ++i)
@@ -332,7 +379,7 @@ MobilityReport startMobility(const RunParts& run, Data& data, VectorX& q, Vector
   q = run.config.q_start;
   qd.setZero();
   qdd.setZero();
-  setDrivenState(run.motion, 1, q, qd, qdd);
+  setDrivenStep(run, 1, q, qd, qdd);
   resetWarmStart(data);
   const LoopClosureResult res = solveLoopClosure(run.model, run.task, data, q, run.config.solver);
   if (closure) *closure = res;
@@ -378,7 +425,7 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
         break;
       }
     }
-    setDrivenState(run.motion, step, q, qd, qdd);
+    setDrivenStep(run, step, q, qd, qdd);
     LoopClosureResult res = analyzeKinematics(model, task, data, q, qd, qdd, config.solver);
     const std::string above_bound = res ? refuseAboveBound(model, task, data, config.solver, step, res) : "";
     if (!res) {
@@ -390,7 +437,10 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
     computeDynamics(model, task, data, run.loads);
     const DynamicsReport dynamics = checkDynamics(model, task, data, qd, run.loads);
     tables.fillStep(data, q, qd, qdd, dynamics, numbers);
-    writeDrivenAnglesAsGiven(model, run.motion, run.motion_in_units, config.units.toRadians(), step, numbers);
+    if (run.trajectory.active())
+      writeTrajectoryAngles(model, run.trajectory, step, numbers);
+    else
+      writeDrivenAnglesAsGiven(model, run.motion, run.motion_in_units, config.units.toRadians(), step, numbers);
     const std::string bad = tables.firstNonFinite(numbers);
     if (!bad.empty()) {
       outcome.failed_step = step;
@@ -420,6 +470,7 @@ class CsvSink : public detail::StepSink {
   {
     tables_.setSource(c.path);
     tables_.select(c.output_tables, c.output_every);
+    if (c.trajectory.active()) tables_.setTime(c.trajectory.start_time, c.trajectory.time_step);
   }
   const TableValues& values() const override { return tables_.values(); }
   void begin() override { tables_.open(dir_); }
@@ -452,6 +503,8 @@ class ArraySink : public detail::StepSink {
       TableArray& a = out_.tables[t];
       a.layout = values_.layout(static_cast<Table>(t));
       a.every = c.output_every;
+      a.start_time = c.trajectory.start_time;
+      a.time_step = c.trajectory.time_step;
       kept_[t] = keep.empty() ? c.writes(static_cast<Table>(t))
                               : std::find(keep.begin(), keep.end(), static_cast<Table>(t)) != keep.end();
       const int written = (c.steps - 1) / c.output_every + 1;

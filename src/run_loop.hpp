@@ -34,13 +34,19 @@ struct RunParts {
   /// joints table; empty: the table converts `motion`'s radians.
   const std::vector<DrivenMotion>& motion_in_units;
   const std::vector<Load>& loads;
+  const Trajectory& trajectory;  ///< the configuration's: when active, it gives the driven state
   explicit RunParts(const RunConfig& c)
       : config(c), model(c.model), task(c.actuation), motion(c.motion), motion_in_units(c.motion_in_units),
-        loads(c.loads) {}
+        loads(c.loads), trajectory(c.trajectory) {}
   RunParts(const RunConfig& c, const Model& m, const std::vector<DrivenMotion>& mo,
            const std::vector<DrivenMotion>& mo_units, const std::vector<Load>& l)
-      : config(c), model(m), task(c.actuation), motion(mo), motion_in_units(mo_units), loads(l) {}
+      : config(c), model(m), task(c.actuation), motion(mo), motion_in_units(mo_units), loads(l),
+        trajectory(c.trajectory) {}
 };
+
+/// The driven entries of q, qd, qdd on step `step`: from the trajectory when it is active,
+/// otherwise position + (step - 1) increment with constant rates (setDrivenState).
+void setDrivenStep(const RunParts& run, int step, VectorX& q, VectorX& qd, VectorX& qdd);
 
 /// Where the complete steps go: the numbers of every table, filled once per step by the run loop
 /// with the sink's TableValues and checked finite before the sink sees them.

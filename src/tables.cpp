@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <charconv>
 #include <cstdio>
 #include <cstring>
@@ -117,13 +118,13 @@ StepTables::StepTables(const Model& model, const std::vector<Point>& points, con
   written_.fill(true);
   for (std::size_t t = 0; t < kTableCount; ++t) {
     const TableLayout& l = values_.layout(static_cast<Table>(t));
-    // Room for one step: the step, the labels, and at most 32 characters per number.
+    // Room for one step: the step (and time), the labels, and at most 32 characters per number.
     std::size_t step_bytes = 0;
     for (int r = 0; r < l.rows(); ++r) {
       std::string labels;
       for (std::size_t c = 0; c < l.label_columns.size(); ++c)
         labels += csvField(l.labels[static_cast<std::size_t>(r) * l.label_columns.size() + c]) + ",";
-      step_bytes += 24 + labels.size() + 33 * static_cast<std::size_t>(l.columns());
+      step_bytes += 56 + labels.size() + 33 * static_cast<std::size_t>(l.columns());
       row_labels_[t].push_back(std::move(labels));
     }
     // A buffer holds up to a block plus one step before it is written.
@@ -151,6 +152,15 @@ void StepTables::select(const std::vector<Table>& tables, int every)
   every_ = every;
 }
 
+void StepTables::setTime(double start, double time_step)
+{
+  if (open_) throw std::logic_error("StepTables::setTime: the tables are open");
+  if (!(time_step > 0) || !std::isfinite(start) || !std::isfinite(time_step))
+    throw std::invalid_argument("StepTables::setTime: expected a finite start and a positive time step");
+  time_start_ = start;
+  time_step_ = time_step;
+}
+
 void StepTables::open(const std::string& directory)
 {
   if (open_) stop(last_step_ + 1, "the tables were opened again");
@@ -167,7 +177,7 @@ void StepTables::open(const std::string& directory)
       if (!written_[t]) continue;
       fds_[t] = dir_->createTemporary(names[t], temporaries_[t]);
       const TableLayout& l = values_.layout(static_cast<Table>(t));
-      std::string h = "step";
+      std::string h = time_step_ > 0 ? "step,time" : "step";
       for (const auto& c : l.label_columns) h += "," + c;
       for (const auto& c : l.number_columns) h += "," + c;
       h += "\n";
@@ -203,6 +213,12 @@ void StepTables::writeStep(int step, const StepValues& numbers)
   step_prefix_size_ = static_cast<std::size_t>(
       std::to_chars(step_prefix_, step_prefix_ + sizeof step_prefix_ - 1, step).ptr - step_prefix_);
   step_prefix_[step_prefix_size_++] = ',';
+  if (time_step_ > 0) {
+    char* end = formatNumber(step_prefix_ + step_prefix_size_, step_prefix_ + sizeof step_prefix_ - 1,
+                             time_start_ + double(step - 1) * time_step_);
+    step_prefix_size_ = static_cast<std::size_t>(end - step_prefix_);
+    step_prefix_[step_prefix_size_++] = ',';
+  }
   for (std::size_t t = 0; t < kTableCount; ++t)
     if (written_[t]) format(t, numbers.numbers[t].data());
   // The step is complete: the buffers hold whole steps only. Once one of them holds a block, all

@@ -133,7 +133,10 @@ template <typename S> struct DataTpl {
   S energy_rate_scale = S(0);
 
   // Jacobians (jacobians.hpp).
-  MatrixXTpl<S> driven_jacobian;  ///< nv x nd: S, qd = S qd_d (computeDrivenJacobian)
+  /// nv x nd: S, qd = S qd_d, the workspace of computePointJacobian and computeFrameJacobian,
+  /// sized on their first call (empty until then: nv x nd is quadratic in the size of a chain
+  /// driven at every joint, and most Data never need it).
+  MatrixXTpl<S> driven_jacobian;
   MatrixXTpl<S> tree_jacobian;    ///< 6 x nv: workspace of the point and frame Jacobians
 
   /// A Data for `model` and the task `task`, which must have been made for that model.
@@ -157,7 +160,6 @@ template <typename S> struct DataTpl {
         joint0(model.joints.size(), Vector6::Zero()),
         reaction(model.joints.size(), Vector6::Zero()),
         effort(VectorXTpl<S>::Zero(model.nv())),
-        driven_jacobian(MatrixXTpl<S>::Zero(model.nv(), task ? task->nd() : 0)),
         tree_jacobian(MatrixXTpl<S>::Zero(6, model.nv()))
   {
     if (!task) return;

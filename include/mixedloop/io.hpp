@@ -5,6 +5,7 @@
 // "FILE: element: what".
 
 #include <mixedloop/mixedloop.hpp>
+#include <mixedloop/trajectory.hpp>
 
 #include <atomic>
 #include <iosfwd>
@@ -64,6 +65,10 @@ struct RunConfig {
   /// `motion` was read from (edited since): the table converts `motion`'s radians.
   std::vector<DrivenMotion> motion_in_units;
   int steps = 1;
+  /// motion.time_step and motion.trajectory; when active, it gives the driven position, rate and
+  /// acceleration of every step (`motion` then holds the driven variables with zero values), and
+  /// every table has a time column after `step`.
+  Trajectory trajectory;
   VectorX q_start;  ///< size nv: step-1 estimates of the unknowns (zero by default)
   SolverSettings solver;
   std::string output_directory = "out";  ///< as given: relative to the current directory

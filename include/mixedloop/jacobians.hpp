@@ -104,6 +104,17 @@ void computeTreeFrameJacobian(const ModelTpl<S>& model, const DataTpl<S>& data, 
   });
 }
 
+namespace detail {
+/// data.driven_jacobian, sized nv x nd on the first call (the one allocation; none after it).
+template <typename S>
+MatrixXTpl<S>& drivenJacobianWorkspace(const ModelTpl<S>& model, const ActuationTpl<S>& task, DataTpl<S>& data)
+{
+  if (data.driven_jacobian.rows() != model.nv() || data.driven_jacobian.cols() != task.nd())
+    data.driven_jacobian.setZero(model.nv(), task.nd());
+  return data.driven_jacobian;
+}
+}  // namespace detail
+
 /// J_point_d (3 x nd): the velocity of a point of `link` (base frame) from the rates of the
 /// driven variables, the loops' passive joints following: J_point_q S_q_d. Needs a successful
 /// solveLoopClosure at the current q; fills data.driven_jacobian on the way.
@@ -112,7 +123,7 @@ void computePointJacobian(const ModelTpl<S>& model, const ActuationTpl<S>& task,
                           int link, const NonDeduced<Vector3Tpl<S>>& position, Eigen::MatrixBase<Mat>& J)
 {
   detail::checkShape("computePointJacobian", "J", J.rows(), J.cols(), 3, task.nd());
-  computeDrivenJacobian(model, task, data, data.driven_jacobian);
+  computeDrivenJacobian(model, task, data, detail::drivenJacobianWorkspace(model, task, data));
   auto tree = data.tree_jacobian.topRows(3);
   computeTreePointJacobian(model, data, link, position, tree);
   J.noalias() = tree * data.driven_jacobian;
@@ -126,7 +137,7 @@ void computeFrameJacobian(const ModelTpl<S>& model, const ActuationTpl<S>& task,
                           int link, Eigen::MatrixBase<Mat>& J, ReferenceFrame frame = ReferenceFrame::Base)
 {
   detail::checkShape("computeFrameJacobian", "J", J.rows(), J.cols(), 6, task.nd());
-  computeDrivenJacobian(model, task, data, data.driven_jacobian);
+  computeDrivenJacobian(model, task, data, detail::drivenJacobianWorkspace(model, task, data));
   computeTreeFrameJacobian(model, data, link, data.tree_jacobian, frame);
   J.noalias() = data.tree_jacobian * data.driven_jacobian;
 }

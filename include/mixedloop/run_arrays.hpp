@@ -15,6 +15,9 @@ struct TableArray {
   TableLayout layout;
   int steps = 0;  ///< steps held: step i (from 0) is run step 1 + i * every
   int every = 1;  ///< output.every
+  /// A run on a trajectory: run step k is at start_time + (k - 1) * time_step seconds (0: no time).
+  double start_time = 0.0;
+  double time_step = 0.0;
   std::vector<double> values;
   double at(int step, int row, int column) const
   {

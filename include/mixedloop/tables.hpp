@@ -79,6 +79,10 @@ class StepTables {
   /// open().
   void select(const std::vector<Table>& tables, int every = 1);
 
+  /// A `time` column after `step` in every table: step k at start + (k - 1) * time_step seconds
+  /// (a run on a trajectory). Before open().
+  void setTime(double start, double time_step);
+
   /// Formats the rows of step `step` from the state after analyzeKinematics and computeDynamics
   /// (whose report is `dynamics`) and appends them to every table. If a file cannot be written,
   /// every table is cut back to the last step they all hold, put in place as "stopped" (the
@@ -166,7 +170,7 @@ class StepTables {
 
   TableValues values_;
   StepValues numbers_;  ///< one step, for the writeStep that fills it
-  char step_prefix_[24] = {};    ///< "step," of the step being written
+  char step_prefix_[64] = {};    ///< "step," (or "step,time,") of the step being written
   std::size_t step_prefix_size_ = 0;
   /// Per table and row: the CSV-quoted labels, each followed by a comma ("j1,theta,").
   std::vector<std::vector<std::string>> row_labels_;
@@ -179,6 +183,7 @@ class StepTables {
   int last_committed_step_ = 0;             ///< the number of the last of them
   std::array<bool, kTableCount> written_;   ///< the tables select() keeps (all by default)
   int every_ = 1;
+  double time_start_ = 0.0, time_step_ = 0.0;  ///< setTime (time_step_ 0: no time column)
   long long steps_buffered_ = 0;            ///< steps in the files and the buffers
   int last_step_ = 0;                       ///< the number of the last step written
   int finish_error_ = 0;                    ///< the first errno of the last finish()

@@ -31,6 +31,8 @@ class Table:
     present: np.ndarray
     values: np.ndarray
     every: int = 1
+    start_time: float = 0.0
+    time_step: float = 0.0  # a run on a trajectory: the tables' time column (0: none)
 
     @property
     def steps(self) -> np.ndarray:
@@ -77,7 +79,10 @@ class Table:
             data["variant"] = variant
             for name, col in variant_columns.items():
                 data[name] = np.asarray(col)[variant]
-        data["step"] = np.tile(np.repeat(1 + np.arange(steps) * self.every, rows), variants)
+        step = 1 + np.arange(steps) * self.every
+        data["step"] = np.tile(np.repeat(step, rows), variants)
+        if self.time_step > 0:
+            data["time"] = np.tile(np.repeat(self.start_time + (step - 1) * self.time_step, rows), variants)
         for i, name in enumerate(self.label_columns):
             data[name] = np.tile(np.array([lab[i] for lab in self.labels], dtype=object), variants * steps)
         flat = v.reshape(n, cols)
@@ -101,7 +106,8 @@ def table_from_core(array, shape_prefix: Sequence[int], copy: bool) -> Table:
         values = np.array(values)
     values = values.reshape(tuple(shape_prefix) + (layout.rows, layout.columns))
     return Table(layout.name, list(layout.label_columns), labels, list(layout.number_columns),
-                 list(layout.integer_columns), np.array(layout.present), values, array.every)
+                 list(layout.integer_columns), np.array(layout.present), values, array.every,
+                 array.start_time, array.time_step)
 
 
 @dataclass

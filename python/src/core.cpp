@@ -774,6 +774,8 @@ NB_MODULE(_core, m)
       .def_ro("steps", &TableArray::steps, "Steps held.")
       .def_ro("every", &TableArray::every,
               "output.every: held step i (from 0) is run step 1 + i * every (1 for sweeps).")
+      .def_ro("start_time", &TableArray::start_time, "A run on a trajectory: the time of step 1 (seconds).")
+      .def_ro("time_step", &TableArray::time_step, "A run on a trajectory: seconds between steps (0: no time).")
       .def_prop_ro(
           "values",
           [](nb::handle self) {
