@@ -62,6 +62,21 @@ inline CommandResult runCommand(const std::vector<std::string>& args,
   return r;
 }
 
+/// `program ARGS...` with its output captured under DIR/TAG (DIR created): the CLI tests'
+/// `mlrobot(args, tag)`.
+inline CommandResult runProgramIn(const std::string& dir, const std::string& program,
+                                  const std::vector<std::string>& args, const std::string& tag)
+{
+  std::string mk = "mkdir -p " + shellQuote(dir);
+  if (std::system(mk.c_str()) != 0) return {};
+  std::vector<std::string> all{program};
+  all.insert(all.end(), args.begin(), args.end());
+  return runCommand(all, dir + "/" + tag);
+}
+
+/// Whether `s` contains `part` (the messages the CLI tests look for).
+inline bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
 struct MeasuredResult : CommandResult {
   double seconds = 0;       ///< wall time from fork to exit
   long peak_rss_kb = 0;     ///< the child's peak resident set (wait4's ru_maxrss)

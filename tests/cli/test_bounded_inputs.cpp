@@ -44,6 +44,7 @@
 
 #include <sys/stat.h>
 
+using mixedloop_test::has;
 using mixedloop_test::readCsv;
 using mixedloop_test::runMeasured;
 using mixedloop_test::runCommand;
@@ -90,7 +91,6 @@ mixedloop_test::CommandResult mlrobot(const std::vector<std::string>& args, cons
   return runCommand(cmd, root() + "/" + capture);
 }
 
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 /// One diagnostic line, "mlrobot: error: " first, no control character but its newline.
 void checkOneLine(const std::string& err)
@@ -168,7 +168,7 @@ TEST_CASE("a step whose results overflow double precision stops the run with exi
     INFO(r.err);
     CHECK(r.exit_code == 4);
     checkOneLine(r.err);
-    CHECK(contains(r.err, config + ": step 1: " + c.quantity +
+    CHECK(has(r.err, config + ": step 1: " + c.quantity +
                               ": not finite (the inputs overflow double precision); no step is complete"));
     // The tables are there, with no step: nothing of the failed step.
     for (const char* t : kTables) {
@@ -194,7 +194,7 @@ TEST_CASE("an overflow on step 4 keeps steps 1-3 complete and finite in every ta
   INFO(r.err);
   CHECK(r.exit_code == 4);
   checkOneLine(r.err);
-  CHECK(contains(r.err, ": step 4: position of joint 'slide': not finite (the inputs overflow double "
+  CHECK(has(r.err, ": step 4: position of joint 'slide': not finite (the inputs overflow double "
                         "precision); steps 1-3 are complete in the tables"));
   for (const char* t : kTables) {
     INFO(t);
@@ -230,14 +230,14 @@ TEST_CASE("solver settings have bounds, in a file and in a RunConfig built by ha
   CHECK(error({{"tolerance", 1e-3}}).empty());
   CHECK(error({{"tolerance", 1e300}}) ==
         "test.json: solver.tolerance: expected a positive number at most 0.001 (relative to the loop size), got 1e+300");
-  CHECK(contains(error({{"tolerance", 1.0001e-3}}), "solver.tolerance: expected a positive number at most 0.001"));
-  CHECK(contains(error({{"tolerance", 0}}), "solver.tolerance: expected a positive number"));
+  CHECK(has(error({{"tolerance", 1.0001e-3}}), "solver.tolerance: expected a positive number at most 0.001"));
+  CHECK(has(error({{"tolerance", 0}}), "solver.tolerance: expected a positive number"));
   CHECK(error({{"max_iterations", 1000}}).empty());
   CHECK(error({{"max_iterations", 1}}).empty());
   CHECK(error({{"max_iterations", 1001}}) == "test.json: solver.max_iterations: expected an integer from 1 to 1000, got 1001");
   CHECK(error({{"dead_point_tolerance", 0.5}}).empty());
   CHECK(error({{"dead_point_tolerance", 0}}) == "test.json: solver.dead_point_tolerance: expected a number in (0, 1), got 0");
-  CHECK(contains(error({{"dead_point_tolerance", 1}}), "expected a number in (0, 1), got 1"));
+  CHECK(has(error({{"dead_point_tolerance", 1}}), "expected a number in (0, 1), got 1"));
 
   // A RunConfig built by hand gets the same bounds as std::invalid_argument.
   RunConfig c = loadRunConfig(kSource + "/data/examples/four_bar.json");
@@ -265,8 +265,8 @@ TEST_CASE("no closure is accepted above the residual bound: a huge estimate stop
   CHECK(a.outcome.failure.status == SolveStatus::NoConvergence);
   CHECK(a.outcome.failed_step == 1);
   CHECK(a.outcome.failure.residual / c.model.loops[0].length_scale > 1e-9);
-  CHECK(contains(a.outcome.message, "step 1: loop 'j4': no convergence: closed only to a scaled residual of"));
-  CHECK(contains(a.outcome.message, "above the bound 1e-09"));
+  CHECK(has(a.outcome.message, "step 1: loop 'j4': no convergence: closed only to a scaled residual of"));
+  CHECK(has(a.outcome.message, "above the bound 1e-09"));
   // A modest estimate still closes: the bound is far above what a normal closure leaves.
   j["motion"]["estimates"]["j2"] = 160 + 360 * 10;
   CHECK(runInMemory(parseRunConfig(j.dump(), "ten_turns.json", kSource + "/data/examples")).outcome.ok());
@@ -304,7 +304,7 @@ TEST_CASE("a 1e5-deep nesting fails at once, in bounded memory")
     INFO(r.err);
     CHECK(r.exit_code == 3);
     checkOneLine(r.err);
-    CHECK(contains(r.err, message));
+    CHECK(has(r.err, message));
     WARN("1e5-deep " << fs::path(file).filename().string() << ": exit " << r.exit_code << " in " << seconds << " s");
   }
   // In the library, the key path is built only for the message, of the 64 levels it names.
@@ -388,8 +388,8 @@ TEST_CASE("the input size limit: 64 MiB by default, MIXEDLOOP_MAX_INPUT_SIZE to 
   const std::string urdf_config = kSource + "/data/urdf/fourbar.json";
   r = runCommand({"env", "MIXEDLOOP_MAX_INPUT_SIZE=1000", MIXEDLOOP_MLROBOT, "check", urdf_config}, root() + "/size");
   CHECK(r.exit_code == 3);
-  CHECK(contains(r.err, "fourbar.urdf: the file is "));
-  CHECK(contains(r.err, "more than the input size limit of 1000 bytes"));
+  CHECK(has(r.err, "fourbar.urdf: the file is "));
+  CHECK(has(r.err, "more than the input size limit of 1000 bytes"));
   // The default: a sparse file of 64 MiB and one byte is refused by its size, before any read.
   const std::string big = root() + "/big.json";
   {
@@ -444,10 +444,10 @@ TEST_CASE("names with NUL, newline or another control character are refused with
     INFO(r.err);
     CHECK(r.exit_code == 3);
     checkOneLine(r.err);
-    CHECK(contains(r.err, config + ": " + c.path + ": "));
-    CHECK(contains(r.err, "must be printable"));
-    CHECK((contains(r.err, "contains NUL") || contains(r.err, "contains a control character")));
-    CHECK_FALSE(contains(r.err, "\nmlrobot: forged"));
+    CHECK(has(r.err, config + ": " + c.path + ": "));
+    CHECK(has(r.err, "must be printable"));
+    CHECK((has(r.err, "contains NUL") || has(r.err, "contains a control character")));
+    CHECK_FALSE(has(r.err, "\nmlrobot: forged"));
     CHECK_FALSE(fs::exists(out));
   }
   // A key is not a name, but it is quoted in messages: escaped, one line.
@@ -456,7 +456,7 @@ TEST_CASE("names with NUL, newline or another control character are refused with
   const auto r = mlrobot({"run", writeJson("key.json", j)}, "key");
   CHECK(r.exit_code == 3);
   checkOneLine(r.err);
-  CHECK(contains(r.err, "links[0].colour\\x0amlrobot: error: forged: unknown key"));
+  CHECK(has(r.err, "links[0].colour\\x0amlrobot: error: forged: unknown key"));
   // UTF-8 names pass.
   json u = fourBar();
   u["points"][0]["name"] = "Punkt \xc3\xa4";
@@ -471,8 +471,8 @@ TEST_CASE("URDF names with a newline (&#10;) are refused naming the element")
     s << in.rdbuf();
     return s.str();
   }();
-  REQUIRE(contains(urdf_base, "name=\"coupler\""));
-  REQUIRE(contains(urdf_base, "<loop name=\"j4\""));
+  REQUIRE(has(urdf_base, "name=\"coupler\""));
+  REQUIRE(has(urdf_base, "<loop name=\"j4\""));
   struct Case {
     const char* what;
     std::string from, to, element;
@@ -497,8 +497,8 @@ TEST_CASE("URDF names with a newline (&#10;) are refused naming the element")
       const std::string what = e.what();
       INFO(what);
       CHECK(what.rfind(urdf + ": ", 0) == 0);
-      CHECK(contains(what, c.element));
-      CHECK(contains(what, "names must be printable"));
+      CHECK(has(what, c.element));
+      CHECK(has(what, "names must be printable"));
       CHECK(what.find('\n') == std::string::npos);
     }
   }
@@ -532,7 +532,7 @@ TEST_CASE("URDF cycles of parent links and bad inertial numbers are refused befo
         "not connected to the root link 'a' through <joint>s: 'c', 'd' (joint 'j2' forms a cycle of parent links "
         "('c' -> 'c')): the <joint>s of a URDF must form a tree; declare a loop-closing joint as <loop>");
   // A cycle and two roots: the cycle is named without a root.
-  CHECK(contains(error("two_roots_cycle", "<robot name=\"r\">" + links + joint("j1", "c", "d") +
+  CHECK(has(error("two_roots_cycle", "<robot name=\"r\">" + links + joint("j1", "c", "d") +
                                               joint("j2", "d", "c") + "</robot>"),
                  "joints 'j2', 'j1' form a cycle of parent links ('c' -> 'd' -> 'c')"));
   // A tree is fine.
@@ -557,12 +557,12 @@ TEST_CASE("URDF cycles of parent links and bad inertial numbers are refused befo
         "link 'b': <inertial>: <inertia> iyy 'x': expected a finite number");
   CHECK(inertial("origin_text", "<origin xyz=\"0 0 a\"/><mass value=\"2\"/>" + inertia) ==
         "link 'b': <inertial>: <origin>: xyz '0 0 a': expected 3 numbers");
-  CHECK(contains(error("two_inertials", "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"><inertial><mass value=\"1\"/>" +
+  CHECK(has(error("two_inertials", "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"><inertial><mass value=\"1\"/>" +
                                             inertia + "</inertial><inertial><mass value=\"1\"/>" + inertia +
                                             "</inertial></link>" + joint("j1", "a", "b") + "</robot>"),
                  "link 'b': <inertial>: more than one <inertial>"));
   // A <mass> without value is left to urdfdom, which refuses it cleanly (no leak) and says so.
-  CHECK(contains(inertial("mass_no_value", "<mass/>" + inertia), "rejected by urdfdom: Inertial: mass element must have value attribute"));
+  CHECK(has(inertial("mass_no_value", "<mass/>" + inertia), "rejected by urdfdom: Inertial: mass element must have value attribute"));
 }
 
 namespace {
@@ -617,7 +617,7 @@ mixedloop_test::MeasuredResult check(const std::string& file)
   const auto r = runMeasured({MIXEDLOOP_MLROBOT, "check", file}, root() + "/measured");
   INFO(file << "\n" << r.err);
   REQUIRE(r.exit_code == 0);
-  CHECK(contains(r.out, "steps: 1"));
+  CHECK(has(r.out, "steps: 1"));
   return r;
 }
 

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <string>
 
+using mixedloop_test::has;
 using mixedloop_test::runCommand;
 namespace fs = std::filesystem;
 
@@ -19,13 +20,9 @@ const std::string kOut = std::string(MIXEDLOOP_BINARY_DIR) + "/cli_out";
 
 mixedloop_test::CommandResult mlrobot(const std::vector<std::string>& args, const std::string& tag)
 {
-  fs::create_directories(kOut);
-  std::vector<std::string> all{MIXEDLOOP_MLROBOT};
-  all.insert(all.end(), args.begin(), args.end());
-  return runCommand(all, kOut + "/" + tag);
+  return mixedloop_test::runProgramIn(kOut, MIXEDLOOP_MLROBOT, args, tag);
 }
 
-bool has(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
 
 const std::string kThesis = std::string(MIXEDLOOP_SOURCE_DIR) + "/data/kulkarni1985/config.json";
 

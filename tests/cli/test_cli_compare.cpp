@@ -23,6 +23,7 @@
 #include <string>
 
 using mixedloop_test::readCsv;
+using mixedloop_test::has;
 using mixedloop_test::runCommand;
 using mixedloop_test::toNumber;
 using nlohmann::json;
@@ -36,13 +37,9 @@ const std::string kArm = std::string(MIXEDLOOP_SOURCE_DIR) + "/data/examples/pal
 
 mixedloop_test::CommandResult mlrobot(const std::vector<std::string>& args, const std::string& tag)
 {
-  fs::create_directories(kOut);
-  std::vector<std::string> all{MIXEDLOOP_MLROBOT};
-  all.insert(all.end(), args.begin(), args.end());
-  return runCommand(all, kOut + "/" + tag);
+  return mixedloop_test::runProgramIn(kOut, MIXEDLOOP_MLROBOT, args, tag);
 }
 
-bool has(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
 
 json readJson(const std::string& path)
 {

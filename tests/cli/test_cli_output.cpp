@@ -31,6 +31,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+using mixedloop_test::has;
 using mixedloop_test::runCommand;
 using mixedloop_test::slurp;
 using nlohmann::json;
@@ -42,7 +43,6 @@ const std::string kOut = std::string(MIXEDLOOP_BINARY_DIR) + "/cli_output";
 const std::string kThesis = std::string(MIXEDLOOP_SOURCE_DIR) + "/data/kulkarni1985/config.json";
 const std::vector<std::string> kTables{"joints.csv", "points.csv", "links.csv", "reactions.csv", "solver.csv"};
 
-bool has(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
 
 /// The thesis robot with a million fine steps (increments 1e-5 of the thesis's: the same branch),
 /// about ten seconds of writing: long enough to be stopped or killed in the middle.

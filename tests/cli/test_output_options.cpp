@@ -32,6 +32,7 @@
 #include <vector>
 
 using mixedloop_test::readCsv;
+using mixedloop_test::has;
 using mixedloop_test::runCommand;
 using mixedloop_test::slurp;
 using mixedloop_test::toNumber;
@@ -62,12 +63,9 @@ std::string writeConfig(const std::string& name, json c, const std::string& from
 
 mixedloop_test::CommandResult mlrobot(const std::vector<std::string>& args, const std::string& capture)
 {
-  std::vector<std::string> cmd{MIXEDLOOP_MLROBOT};
-  cmd.insert(cmd.end(), args.begin(), args.end());
-  return runCommand(cmd, kRoot + "/" + capture);
+  return mixedloop_test::runProgramIn(kRoot, MIXEDLOOP_MLROBOT, args, capture);
 }
 
-bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 /// The raw lines of a CSV file after its header, grouped by the step in their first field.
 std::map<int, std::vector<std::string>> rowsByStep(const std::string& path)

@@ -26,6 +26,7 @@
 #include <vector>
 
 using mixedloop_test::readCsv;
+using mixedloop_test::has;
 using mixedloop_test::runCommand;
 using mixedloop_test::toNumber;
 using nlohmann::json;
@@ -54,7 +55,6 @@ std::string write(const std::string& name, const std::string& text)
 
 RunConfig parse(const json& c, const std::string& name) { return parseRunConfig(c.dump(), name, kRoot); }
 
-bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 /// The quintic rest-to-rest move from a to b in T seconds: x, dx/dt, d2x/dt2 at t (closed form).
 struct Quintic {
