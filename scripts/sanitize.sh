@@ -16,7 +16,7 @@ root=$PWD
 build=${BUILD_DIR:-build-asan}
 tests=(${SANITIZE_TESTS:-cli/test_cli cli/test_cli_sweep cli/test_invalid_inputs io/test_config_json
        urdf/test_urdf_cli urdf/test_urdf_loader io/test_tables io/test_sweep core/test_loop_closure
-       fuzz/test_fuzz_regressions})
+       fuzz/test_fuzz_regressions cli/test_output_options cli/test_trajectory})
 launcher=()
 if command -v ccache >/dev/null; then
   export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
