@@ -54,7 +54,26 @@ if(MIXEDLOOP_BUILD_IO)
   find_package(urdfdom REQUIRED)
   find_package(tinyxml2 REQUIRED)
   file(GLOB MIXEDLOOP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-  add_library(mixedloop_io STATIC ${MIXEDLOOP_SOURCES})
+  # The HTML report's page and the vendored three.js and uPlot (report/), compiled in as arrays.
+  set(MIXEDLOOP_REPORT_FILES
+    report.html report.css report.js
+    vendor/three/three.core.min.js vendor/three/three.module.min.js vendor/three/OrbitControls.js
+    vendor/three/LICENSE vendor/uplot/uPlot.iife.min.js vendor/uplot/uPlot.min.css vendor/uplot/LICENSE)
+  set(_report_deps "")
+  foreach(_f IN LISTS MIXEDLOOP_REPORT_FILES)
+    list(APPEND _report_deps ${CMAKE_CURRENT_SOURCE_DIR}/report/${_f})
+  endforeach()
+  string(REPLACE ";" "|" _report_files_arg "${MIXEDLOOP_REPORT_FILES}")
+  add_custom_command(
+    OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/report_assets.cpp
+    COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/generated/report_assets.cpp
+            -DBASE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/report "-DFILES=${_report_files_arg}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake
+    DEPENDS ${_report_deps} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake
+    COMMENT "Embedding the report's page and libraries (report/)"
+    VERBATIM)
+  add_library(mixedloop_io STATIC ${MIXEDLOOP_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/generated/report_assets.cpp)
+  target_include_directories(mixedloop_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   add_library(mixedloop::io ALIAS mixedloop_io)
   set_target_properties(mixedloop_io PROPERTIES EXPORT_NAME io OUTPUT_NAME mixedloop_io
                                                 POSITION_INDEPENDENT_CODE ON)

@@ -1,6 +1,8 @@
 // mlrobot: a thin command line over the mixedloop library.
 //
 //   mlrobot run CONFIG [-o DIR]   run every step and write the step tables
+//   mlrobot run CONFIG --report   the same, then DIR/report.html
+//   mlrobot report CONFIG [-o DIR] run every step in memory and write DIR/report.html
 //   mlrobot check CONFIG          validate, print the topology and the mobility
 //   mlrobot sweep CONFIG --set PATH=VALUES... [--zip] [-j N] [-o DIR]
 //                                 run variants on every core, write DIR/sweep.csv
@@ -13,6 +15,7 @@
 
 #include <mixedloop/io.hpp>
 #include <mixedloop/mixedloop.hpp>
+#include <mixedloop/report.hpp>
 #include <mixedloop/sweep.hpp>
 
 #include <CLI/CLI.hpp>
@@ -108,6 +111,15 @@ int main(int argc, char** argv)
   run->add_option("CONFIG", config_path, "Run configuration (JSON, \"mlrobot\": 1)")->required();
   run->add_option("-o,--output", output_dir,
                   "Output directory (default: output.directory of the configuration)");
+  bool with_report = false;
+  run->add_flag("--report", with_report,
+                "Also write report.html into the output directory (the HTML report, as 'mlrobot report' writes it)");
+  CLI::App* report = app.add_subcommand(
+      "report", "Run every step in memory and write one self-contained HTML report (report.html): "
+                "the mechanism in 3D, animated, plots of every table, a summary");
+  report->add_option("CONFIG", config_path, "Run configuration (JSON, \"mlrobot\": 1)")->required();
+  report->add_option("-o,--output", output_dir,
+                     "Output directory for report.html (default: output.directory of the configuration)");
   CLI::App* check = app.add_subcommand("check", "Validate a configuration and print its topology");
   check->add_option("CONFIG", config_path, "Run configuration (JSON, \"mlrobot\": 1)")->required();
 
@@ -154,15 +166,33 @@ int main(int argc, char** argv)
                 << " complete, " << failed << " failed) written to " << table << "\n";
       return failed == 0 ? Success : Numerical;
     }
-    if (run->parsed()) installSignalHandlers();
+    if (run->parsed() || report->parsed()) installSignalHandlers();
     const mixedloop::RunConfig config = mixedloop::loadRunConfig(config_path);
-    if (check->parsed()) {
-      std::cout << mixedloop::describeTopology(config);
-      std::string why;
-      if (!mixedloop::checkStartMobility(config, &why)) throw mixedloop::InputError(config.path + ": " + why);
-      return Success;
-    }
     const std::string dir = output_dir.empty() ? config.output_directory : output_dir;
+    // The HTML report from a run of its own in memory (the same numbers as the tables'): written
+    // for a complete run and for one that stopped on a numerical failure (the page says where and
+    // why); not after a signal. Returns the exit code. `after_run`: the run's own message of a
+    // numerical failure is already on stderr.
+    const auto writeReport = [&](bool after_run) {
+      const mixedloop::Report r = mixedloop::writeReport(config, dir, {}, &g_stop);
+      const std::string file = (std::filesystem::path(dir) / mixedloop::reportFileName()).string();
+      if (r.outcome.stop_signal != 0) {
+        std::cerr << "mlrobot: error: " << config.path << ": " << r.outcome.message << "; " << file
+                  << " was not written\n";
+        return 128 + r.outcome.stop_signal;
+      }
+      if (!r.outcome.ok()) {
+        if (!after_run)
+          std::cerr << "mlrobot: error: " << config.path << ": " << r.outcome.message << "\n";
+        std::cout << "mlrobot: report of the " << r.outcome.steps_completed << " complete steps ("
+                  << r.frames.size() << " frames) written to " << file << "\n";
+        return static_cast<int>(Numerical);
+      }
+      std::cout << "mlrobot: report of " << r.outcome.steps_completed << " steps (" << r.frames.size()
+                << " frames) written to " << file << "\n";
+      return static_cast<int>(Success);
+    };
+    if (report->parsed()) return writeReport(false);
     const mixedloop::RunOutcome outcome = mixedloop::runAnalysis(config, dir, &g_stop);
     if (outcome.stop_signal != 0) {
       std::cerr << "mlrobot: error: " << config.path << ": " << outcome.message << "\n";
@@ -170,9 +200,14 @@ int main(int argc, char** argv)
     }
     if (!outcome.ok()) {
       std::cerr << "mlrobot: error: " << config.path << ": " << outcome.message << "\n";
+      if (with_report) {
+        const int code = writeReport(true);
+        if (code != Numerical) return code;  // a signal during the report's pass
+      }
       return Numerical;
     }
     std::cout << "mlrobot: " << outcome.steps_completed << " steps written to " << dir << "\n";
+    if (with_report) return writeReport(true);
     return Success;
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
