@@ -45,6 +45,14 @@ function fmt(x) {
   return a >= 1e-3 && a < 1e6 ? String(Number(x.toPrecision(6))) : x.toExponential(4);
 }
 
+/// An axis tick: 4 significant digits, exponents outside [1e-3, 1e5).
+function tick(v) {
+  if (v === null || v === undefined) return '';
+  if (v === 0) return '0';
+  const a = Math.abs(v);
+  return a >= 1e-3 && a < 1e5 ? String(Number(v.toPrecision(4))) : v.toExponential(1);
+}
+
 /// The frame index of `step` (the nearest kept step).
 function frameOfStep(step) {
   let best = 0;
@@ -146,7 +154,7 @@ function view() {
   const planar = extent.z <= 1e-6 * size;
 
   const camera = new THREE.PerspectiveCamera(40, width / height, size * 1e-3, size * 100);
-  const distance = 1.25 * size / (2 * Math.tan(THREE.MathUtils.degToRad(20)));
+  const distance = 1.05 * size / (2 * Math.tan(THREE.MathUtils.degToRad(20)));
   if (planar) {
     camera.up.set(0, 1, 0);
     camera.position.copy(centre).add(new THREE.Vector3(0.15, -0.25, 1).normalize().multiplyScalar(distance));
@@ -361,7 +369,7 @@ function makePlot(target, title, names, ys, opts) {
       dash: opts.dashed && opts.dashed[i] ? [6, 4] : undefined,
       points: {show: nframes <= 60},
     }))),
-    axes: [{label: xAxis.label}, {size: 60}],
+    axes: [{label: xAxis.label}, {size: 64, values: (self, ticks) => ticks.map(tick)}],
     hooks: {draw: [stepMarker]},
     legend: {live: true},
   }, [xAxis.values].concat(ys), target);
@@ -516,8 +524,16 @@ function setFrame(f) {
   document.body.dataset.frame = String(frame);
   document.body.dataset.step = String(data.steps[frame]);
   for (const l of listeners) l(frame);
-  for (const p of plots) p.u.redraw(false, false);
+  // The plots' step markers: at once when paused, a few times a second while playing (redrawing
+  // every plot on every frame of a long run would slow the animation down).
+  const now = performance.now();
+  if (!playing || now - lastPlotRedraw > 250) {
+    lastPlotRedraw = now;
+    for (const p of plots) p.u.redraw(false, false);
+  }
 }
+
+let lastPlotRedraw = -Infinity;
 
 function setStep(step) { setFrame(frameOfStep(step)); }
 
@@ -528,8 +544,10 @@ function play() {
 }
 
 function pause() {
+  const was = playing;
   playing = false;
   document.getElementById('play').textContent = 'Play';
+  if (was) setFrame(frame);
 }
 
 export function start() {
