@@ -259,7 +259,8 @@ class ReportSink : public detail::StepSink {
 /// its first joint to the others; a link with no other joint: to its frame's origin), and, for
 /// each loop, between its two joints on every link of the loop, so that each loop's polygon is
 /// closed. Vertices index the geometry: joint j's fixed origin j, its moving origin nj + j, link
-/// l's origin 2 nj + l. A segment is [a, b, link, loop] (loop -1 if not in a loop).
+/// l's origin 2 nj + l. A segment is [a, b, link, loop] (loop -1 if not in a loop). A prismatic or
+/// cylindrical joint adds its travel, from its origin on the parent to its moving origin (link -1).
 json segments(const Model& m)
 {
   const int nj = m.njoints();
@@ -307,6 +308,9 @@ json segments(const Model& m)
       out.push_back({in[0].vertex, in[1].vertex, link, static_cast<int>(c)});
     }
   }
+  // A sliding joint's travel, from its origin on the parent to its moving origin on the child.
+  for (int j = 0; j < nj; ++j)
+    if (m.joints[static_cast<std::size_t>(j)].var_s >= 0) out.push_back({j, nj + j, -1, loopOf(j, j)});
   return out;
 }
 
