@@ -192,7 +192,7 @@ def test_view_is_drawn_and_moves(mlrobot, browser, tmp_path, config, steps):
     """The canvas holds a drawing (many colours, not one), and two steps give two pictures."""
     from PIL import ImageChops, ImageStat
     out = tmp_path / "out"
-    cp = run(mlrobot, "report", REPO / "data" / config, "-o", out)
+    cp = run(mlrobot, "report", pathlib.Path("data") / config, "-o", out, cwd=REPO)
     assert cp.returncode == 0, cp.stderr
     images = []
     for step in steps:
@@ -318,3 +318,22 @@ def test_report_that_cannot_be_written(mlrobot, tmp_path):
     assert cp.returncode == 5, cp.stderr
     assert f"{out / 'report.html'}: cannot write: File too large" in cp.stderr, cp.stderr
     assert sorted(p.name for p in out.iterdir()) == [".mlrobot.lock"]
+
+
+def test_names_cannot_break_the_page(mlrobot, browser, tmp_path):
+    """A robot, link, joint and point named with '</script>' and '<!--': the page still runs and
+    shows the names as text."""
+    c = json.loads((REPO / "data" / "examples" / "four_bar.json").read_text())
+    evil = "</script><!--<script>document.body.dataset.state='broken'</script>"
+    c["name"] = evil
+    c["points"][0]["name"] = "P" + evil
+    path = tmp_path / "evil.json"
+    path.write_text(json.dumps(c))
+    out = tmp_path / "out"
+    cp = run(mlrobot, "report", path, "-o", out)
+    assert cp.returncode == 0, cp.stderr
+    page = open_page(browser, out / "report.html")
+    assert page.inner_text("#title") == evil
+    assert page.evaluate("window.mlrobotReport.data.meta.model.points[0].name") == "P" + evil
+    assert page.title() == "mlrobot report: " + evil
+    page.close()
