@@ -18,6 +18,7 @@ packages=(
   python3-dev            # the Python package: headers of its extension module
   clang                  # scripts/fuzz.sh: libFuzzer harnesses need clang (-fsanitize=fuzzer)
   libclang-rt-14-dev     # scripts/fuzz.sh: clang's libFuzzer, ASan and UBSan runtimes
+  chromium               # tests only: the HTML report in headless Chromium (tests/python/test_report.py)
 )
 missing=()
 for p in "${packages[@]}"; do
