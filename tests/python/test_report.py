@@ -220,13 +220,13 @@ def test_view_is_drawn_and_moves(mlrobot, browser, tmp_path, config, steps):
     assert changed > 0.002, changed
 
 
-def thesis_long(tmp_path, steps):
-    """The thesis robot with `steps` steps and increments a thousandth of the thesis's (the run
-    covers ten of the thesis's steps and stays on its branch)."""
+def thesis_long(tmp_path, steps, scale=1e-3):
+    """The thesis robot with `steps` steps and increments `scale` times the thesis's (1e4 steps
+    at 1e-3 cover ten of the thesis's steps and stay on its branch)."""
     c = json.loads((REPO / "data" / "kulkarni1985" / "config.json").read_text())
     c["motion"]["steps"] = steps
     for d in c["motion"]["driven"]:
-        d["increment"] *= 1e-3
+        d["increment"] *= scale
     path = tmp_path / "long.json"
     path.write_text(json.dumps(c))
     return path
@@ -337,3 +337,21 @@ def test_names_cannot_break_the_page(mlrobot, browser, tmp_path):
     assert page.evaluate("window.mlrobotReport.data.meta.model.points[0].name") == "P" + evil
     assert page.title() == "mlrobot report: " + evil
     page.close()
+
+
+def test_signal_writes_no_report(mlrobot, tmp_path):
+    """SIGTERM during `report` of a long run: exit 143, no report.html and no temporary."""
+    out = tmp_path / "out"
+    config = thesis_long(tmp_path, 5_000_000, 1e-7)  # about 25 s of steps: the signal comes first
+    p = subprocess.Popen([str(mlrobot), "report", str(config), "-o", str(out)],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # The lock file appears when the output directory is opened, before the first step.
+    for _ in range(600):
+        if (out / ".mlrobot.lock").exists() or p.poll() is not None:
+            break
+        subprocess.run(["sleep", "0.05"])
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 143, err
+    assert "stopped by signal 15" in err and "report.html was not written" in err, err
+    assert sorted(x.name for x in out.iterdir()) == [".mlrobot.lock"]
