@@ -168,6 +168,12 @@ int main(int argc, char** argv)
     }
     if (run->parsed() || report->parsed()) installSignalHandlers();
     const mixedloop::RunConfig config = mixedloop::loadRunConfig(config_path);
+    if (check->parsed()) {
+      std::cout << mixedloop::describeTopology(config);
+      std::string why;
+      if (!mixedloop::checkStartMobility(config, &why)) throw mixedloop::InputError(config.path + ": " + why);
+      return Success;
+    }
     const std::string dir = output_dir.empty() ? config.output_directory : output_dir;
     // The HTML report from a run of its own in memory (the same numbers as the tables'): written
     // for a complete run and for one that stopped on a numerical failure (the page says where and
