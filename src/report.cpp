@@ -193,6 +193,9 @@ class ReportSink : public detail::StepSink {
   {
     if (options.max_frames < 0) throw std::invalid_argument("ReportOptions::max_frames: expected 0 or more");
     every_ = options.max_frames == 0 ? 1 : std::max(1, (config.steps + options.max_frames - 1) / options.max_frames);
+    // With output.every n, the regular frames are steps the tables hold too: k a multiple of n.
+    const int n = std::max(1, config.output_every);
+    every_ = (every_ + n - 1) / n * n;
   }
 
   const TableValues& values() const override { return values_; }

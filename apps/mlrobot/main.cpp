@@ -6,6 +6,9 @@
 //   mlrobot check CONFIG          validate, print the topology and the mobility
 //   mlrobot sweep CONFIG --set PATH=VALUES... [--zip] [-j N] [-o DIR]
 //                                 run variants on every core, write DIR/sweep.csv
+//   mlrobot compare CONFIG [-o DIR] [--keep LINK...]
+//                                 the open-loop equivalent's efforts beside the mixed-loop
+//                                 robot's: DIR/compare.csv and a summary on stdout
 //
 // Exit codes: 0 success; 2 usage; 3 invalid input (file, schema, topology, mobility);
 // 4 numerical failure (dead point, no convergence); 5 output could not be written (the system's
@@ -13,6 +16,7 @@
 // then hold the complete steps and run.json says "stopped"); 1 internal error.
 // Diagnostics on stderr as "mlrobot: error: FILE: what".
 
+#include <mixedloop/compare.hpp>
 #include <mixedloop/io.hpp>
 #include <mixedloop/mixedloop.hpp>
 #include <mixedloop/report.hpp>
@@ -21,14 +25,21 @@
 #include <CLI/CLI.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <csignal>
+#include <cstdio>
 #include <exception>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
 #include <new>
 #include <string>
+#include <thread>
 #include <vector>
+
+#include <unistd.h>
 
 namespace {
 enum ExitCode { Success = 0, Internal = 1, Usage = 2, InvalidInput = 3, Numerical = 4, OutputFailed = 5 };
@@ -52,6 +63,64 @@ void installSignalHandlers()
   sigaction(SIGTERM, &sa, nullptr);
   std::signal(SIGXFSZ, SIG_IGN);
 }
+
+/// Progress of a run on stderr, when stderr is a terminal and the run has taken more than a
+/// second: "mlrobot: step 41234 / 100000 (41%), 18750 steps/s, 3 s left", redrawn twice a second
+/// on one line and cleared at the end. Nothing at all when stderr is not a terminal.
+class Progress {
+ public:
+  Progress(int steps, const std::atomic<int>& done) : steps_(steps), done_(done)
+  {
+    if (::isatty(STDERR_FILENO)) thread_ = std::thread([this] { show(); });
+  }
+  ~Progress() { finish(); }
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+
+  /// Stops the display and clears its line (before the run's own messages).
+  void finish()
+  {
+    if (!thread_.joinable()) return;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      finished_ = true;
+    }
+    wake_.notify_one();
+    thread_.join();
+  }
+
+ private:
+  void show()
+  {
+    using clock = std::chrono::steady_clock;
+    const auto start = clock::now();
+    bool drawn = false;
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (!wake_.wait_for(lock, std::chrono::milliseconds(500), [this] { return finished_; })) {
+      const double seconds = std::chrono::duration<double>(clock::now() - start).count();
+      if (seconds < 1.0) continue;
+      const int done = done_.load(std::memory_order_relaxed);
+      const double rate = done / seconds;
+      char line[160];
+      std::snprintf(line, sizeof line, "\rmlrobot: step %d / %d (%.0f%%), %.0f steps/s, %.0f s left\033[K", done,
+                    steps_, 100.0 * done / steps_, rate, rate > 0 ? (steps_ - done) / rate : 0.0);
+      std::fputs(line, stderr);
+      std::fflush(stderr);
+      drawn = true;
+    }
+    if (drawn) {
+      std::fputs("\r\033[K", stderr);
+      std::fflush(stderr);
+    }
+  }
+
+  int steps_;
+  const std::atomic<int>& done_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool finished_ = false;
+  std::thread thread_;
+};
 
 /// "PATH=v1,v2,..." or "PATH=first:last:count" (count values evenly spaced, both ends included).
 mixedloop::SweepParameter parseSetOption(const std::string& text)
@@ -138,8 +207,38 @@ int main(int argc, char** argv)
   sweep->add_option("-o,--output", output_dir,
                     "Output directory for sweep.csv (default: output.directory of the configuration)");
 
+  std::vector<std::string> keep_links;
+  CLI::App* compare = app.add_subcommand(
+      "compare", "Run the robot and its open-loop equivalent through the same motion and compare their "
+                 "efforts (compare.csv, and peak and RMS per actuator on stdout)");
+  compare->add_option("CONFIG", config_path, "Run configuration (JSON, \"mlrobot\": 1)")->required();
+  compare->add_option("-o,--output", output_dir,
+                      "Output directory for compare.csv (default: output.directory of the configuration)");
+  compare->add_option("--keep", keep_links,
+                      "A loop link to keep in the open-loop equivalent although it carries no load (and the "
+                      "tree path to it); one link per --keep, which may be repeated")
+      ->allow_extra_args(false);
+
   try {
     app.parse(argc, argv);
+    if (compare->parsed()) {
+      std::signal(SIGXFSZ, SIG_IGN);
+      const mixedloop::RunConfig config = mixedloop::loadRunConfig(config_path);
+      mixedloop::CompareOptions options;
+      options.keep_links = keep_links;
+      const mixedloop::CompareResult result = mixedloop::runComparison(config, options);
+      const std::string dir = output_dir.empty() ? config.output_directory : output_dir;
+      const std::string table = (std::filesystem::path(dir) / "compare.csv").string();
+      mixedloop::writeComparisonTable(result, config, table);
+      std::cout << "mlrobot: compare " << config.path << ": the robot against its open-loop equivalent, "
+                << result.steps << " step" << (result.steps == 1 ? "" : "s") << " written to " << table << "\n"
+                << mixedloop::describeComparison(result, config);
+      if (!result.outcome.ok()) {
+        std::cerr << "mlrobot: error: " << config.path << ": " << result.outcome.message << "\n";
+        return Numerical;
+      }
+      return Success;
+    }
     if (sweep->parsed()) {
       std::signal(SIGXFSZ, SIG_IGN);
       mixedloop::SweepSpec spec;
@@ -187,19 +286,34 @@ int main(int argc, char** argv)
                   << " was not written\n";
         return 128 + r.outcome.stop_signal;
       }
+      // After `run`, whose summary line is out already, one line on the report; alone, the run's
+      // summary line as `run` prints it, naming the report.
+      const std::string frames = " (" + std::to_string(r.frames.size()) + " frames)";
+      if (after_run)
+        std::cout << "mlrobot: report of " << (r.outcome.ok() ? "" : "the ") << r.outcome.steps_completed
+                  << (r.outcome.ok() ? " steps" : " complete steps") << frames << " written to " << file << "\n";
+      else
+        std::cout << "mlrobot: " << mixedloop::summaryText(config, r.outcome) << "; report in " << file << frames
+                  << (r.outcome.ok() ? "" : " (stopped)") << "\n";
       if (!r.outcome.ok()) {
         if (!after_run)
           std::cerr << "mlrobot: error: " << config.path << ": " << r.outcome.message << "\n";
-        std::cout << "mlrobot: report of the " << r.outcome.steps_completed << " complete steps ("
-                  << r.frames.size() << " frames) written to " << file << "\n";
         return static_cast<int>(Numerical);
       }
-      std::cout << "mlrobot: report of " << r.outcome.steps_completed << " steps (" << r.frames.size()
-                << " frames) written to " << file << "\n";
       return static_cast<int>(Success);
     };
     if (report->parsed()) return writeReport(false);
-    const mixedloop::RunOutcome outcome = mixedloop::runAnalysis(config, dir, &g_stop);
+    std::atomic<int> steps_done{0};
+    mixedloop::RunOutcome outcome;
+    {
+      Progress progress(config.steps, steps_done);
+      outcome = mixedloop::runAnalysis(config, dir, &g_stop, &steps_done);
+    }
+    // The summary line, on every run that began: what the complete steps reached.
+    const std::string every =
+        config.output_every > 1 ? " (every " + std::to_string(config.output_every) + " steps)" : std::string();
+    std::cout << "mlrobot: " << mixedloop::summaryText(config, outcome) << "; tables in " << dir << every
+              << (outcome.ok() ? "" : " (stopped)") << "\n";
     if (outcome.stop_signal != 0) {
       std::cerr << "mlrobot: error: " << config.path << ": " << outcome.message << "\n";
       return 128 + outcome.stop_signal;
@@ -212,7 +326,6 @@ int main(int argc, char** argv)
       }
       return Numerical;
     }
-    std::cout << "mlrobot: " << outcome.steps_completed << " steps written to " << dir << "\n";
     if (with_report) return writeReport(true);
     return Success;
   } catch (const CLI::CallForHelp& e) {

@@ -20,8 +20,10 @@ namespace mixedloop {
 
 struct ReportOptions {
   /// Long runs are thinned to at most about this many frames: every k-th step with
-  /// k = ceil(steps / max_frames), always with the first and the last complete step and the steps
-  /// of the summary's extrema (at most a few more). 0 keeps every step.
+  /// k = ceil(steps / max_frames) (rounded up to a multiple of output.every, so that the regular
+  /// frames are steps the tables hold), always with the first and the last complete step and the
+  /// steps of the summary's extrema (at most a few more). 0 keeps every step (every output.every-th
+  /// with output.every).
   int max_frames = 1000;
 };
 
@@ -32,7 +34,8 @@ struct ReportExtremum {
   int step = 0;      ///< 0 if there was no complete step
 };
 
-/// The summary of a run, over every complete step.
+/// The summary of a run, over every complete step. Its values and steps are those of
+/// RunOutcome::summary (what `mlrobot run` prints), with the steps of the self-check maxima too.
 struct ReportSummary {
   std::vector<ReportExtremum> peak_effort;  ///< per driven variable: max |effort| ("J" or "J.s" for effort_s)
   ReportExtremum min_sigma;                 ///< the smallest sigma_min over the loops (name: the loop)

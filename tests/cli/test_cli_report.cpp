@@ -81,7 +81,10 @@ TEST_CASE("report writes report.html only; run --report writes the tables and th
   fs::remove_all(b);
   const auto r = mlrobot({"report", kThesis, "-o", a}, "report");
   CHECK(r.exit_code == 0);
-  CHECK(r.out == "mlrobot: report of 5 steps (5 frames) written to " + a + "/report.html\n");
+  // The run's summary line, as `mlrobot run` prints it, naming the report.
+  CHECK(r.out.rfind("mlrobot: 5 steps in ", 0) == 0);
+  CHECK(has(r.out, "; peak |effort| "));
+  CHECK(has(r.out, "; report in " + a + "/report.html (5 frames)\n"));
   std::set<std::string> names;
   for (const auto& e : fs::directory_iterator(a)) names.insert(e.path().filename().string());
   CHECK(names == std::set<std::string>{".mlrobot.lock", "report.html"});
@@ -89,6 +92,7 @@ TEST_CASE("report writes report.html only; run --report writes the tables and th
   CHECK(rr.exit_code == 0);
   for (const char* t : {"joints.csv", "points.csv", "links.csv", "reactions.csv", "solver.csv", "run.json", "report.html"})
     CHECK(fs::exists(b + "/" + t));
+  CHECK(has(rr.out, "\nmlrobot: report of 5 steps (5 frames) written to " + b + "/report.html\n"));
   // The two pages hold the same data (the run is the same).
   CHECK(pageData(slurpFile(a + "/report.html"))["tables"] == pageData(slurpFile(b + "/report.html"))["tables"]);
 }
@@ -143,6 +147,21 @@ TEST_CASE("buildReport thins to every k-th step with the first, the last and the
     CHECK(e.value == best);
     CHECK(e.step == at);
   }
+  // The summary equals the run's own (RunOutcome::summary, what `mlrobot run` prints).
+  const mixedloop::RunSummary& run = report.outcome.summary;
+  REQUIRE(report.summary.peak_effort.size() == run.peak_effort.size());
+  for (std::size_t i = 0; i < run.peak_effort.size(); ++i) {
+    CHECK(report.summary.peak_effort[i].value == run.peak_effort[i]);
+    CHECK(report.summary.peak_effort[i].step == run.peak_effort_step[i]);
+  }
+  CHECK(report.summary.min_sigma.value == run.sigma_min);
+  CHECK(report.summary.min_sigma.step == run.sigma_min_step);
+  CHECK(report.summary.min_sigma.name == config.model.loops[static_cast<std::size_t>(run.sigma_min_loop)].name);
+  CHECK(report.summary.max_residual.value == run.residual_max);
+  CHECK(report.summary.max_residual.step == run.residual_max_step);
+  CHECK(report.summary.max_wrench_imbalance.value == run.wrench_imbalance_max);
+  CHECK(report.summary.max_power_residual.value == run.power_residual_max);
+
   const nlohmann::json data = pageData(report.html);
   CHECK(data["steps"].get<std::vector<int>>() == report.frames);
   const auto& joints = arrays.tables[static_cast<std::size_t>(mixedloop::Table::Joints)];
@@ -154,6 +173,28 @@ TEST_CASE("buildReport thins to every k-th step with the first, the last and the
     CHECK(page == mine);
   }
   CHECK(data["meta"]["thinning"]["every"] == 3);
+}
+
+TEST_CASE("buildReport's regular frames are steps the tables hold (output.every)")
+{
+  mixedloop::RunConfig config = mixedloop::loadRunConfig(kThesis);
+  config.steps = 40;
+  config.output_every = 4;
+  mixedloop::ReportOptions options;
+  options.max_frames = 20;  // k = ceil(40 / 20) = 2, rounded up to 4
+  const mixedloop::Report report = mixedloop::buildReport(config, options);
+  REQUIRE(report.outcome.ok());
+  CHECK(pageData(report.html)["meta"]["thinning"]["every"] == 4);
+  for (int s = 1; s <= 40; s += 4)
+    CHECK(std::find(report.frames.begin(), report.frames.end(), s) != report.frames.end());
+  for (int s : report.frames) {
+    if ((s - 1) % 4 == 0 || s == 40) continue;
+    const auto& m = report.summary;
+    bool extremum = s == m.min_sigma.step || s == m.max_residual.step || s == m.max_wrench_imbalance.step ||
+                    s == m.max_power_residual.step;
+    for (const auto& e : m.peak_effort) extremum = extremum || s == e.step;
+    CHECK(extremum);
+  }
 }
 
 TEST_CASE("buildReport refuses a negative max_frames")
