@@ -154,7 +154,10 @@ function view() {
   const planar = extent.z <= 1e-6 * size;
 
   const camera = new THREE.PerspectiveCamera(40, width / height, size * 1e-3, size * 100);
-  const distance = 1.05 * size / (2 * Math.tan(THREE.MathUtils.degToRad(20)));
+  // Planar: the extent fills the view; spatial: the bounding sphere does (seen from any side).
+  const radius0 = bounds.getBoundingSphere(new THREE.Sphere()).radius || size;
+  const distance = planar ? 1.05 * size / (2 * Math.tan(THREE.MathUtils.degToRad(20)))
+                          : 0.75 * radius0 / Math.sin(THREE.MathUtils.degToRad(20));
   if (planar) {
     camera.up.set(0, 1, 0);
     camera.position.copy(centre).add(new THREE.Vector3(0.15, -0.25, 1).normalize().multiplyScalar(distance));

@@ -88,7 +88,8 @@ def number(text):
 
 
 CONFIGS = ["kulkarni1985/config.json", "urdf/spatial_loop.json", "urdf/fourbar.json",
-           "urdf/kulkarni1985.json", "examples/slider_crank.json"]
+           "urdf/kulkarni1985.json", "examples/slider_crank.json", "examples/four_bar.json",
+           "examples/palletizing_arm.json"]
 
 
 @pytest.mark.parametrize("config", CONFIGS)
