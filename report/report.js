@@ -594,6 +594,11 @@ export function start() {
   window.mlrobotReport = {data, setFrame, setStep, frame: () => frame, play, pause, dumpPlots};
   if (f.dump) dumpPlots();
   if (f.play) play();
+  window.addEventListener('hashchange', () => {
+    const g = fragment();
+    if (g.step !== undefined) { pause(); setStep(Number(g.step)); }
+    if (g.play) play();
+  });
   document.body.dataset.state = 'ready';
   requestAnimationFrame(tick);
 }

@@ -216,6 +216,11 @@ def test_view_is_drawn_and_moves(mlrobot, browser, tmp_path, config, steps):
             page = open_page(browser, out / "report.html", f"step={step}")
             page.screenshot(path=str(pathlib.Path(keep) / f"{name}_page_step{step}.png"))
             page.close()
+    # A fragment changed in the open page moves it too.
+    page = open_page(browser, out / "report.html", f"step={steps[0]}")
+    page.evaluate(f"location.hash = 'step={steps[1]}'")
+    page.wait_for_function(f"document.body.dataset.step === '{steps[1]}'", timeout=30000)
+    page.close()
     diff = ImageChops.difference(images[0], images[1]).convert("L")
     changed = sum(diff.histogram()[31:]) / (diff.width * diff.height)
     assert changed > 0.002, changed
