@@ -556,6 +556,14 @@ function pause() {
 export function start() {
   header();
   summary();
+  window.mlrobotReport = {data, setFrame: () => {}, setStep: () => {}, frame: () => 0, play: () => {},
+                          pause: () => {}, dumpPlots: () => '{"plots": []}'};
+  if (nframes === 0) {  // a run that stopped on step 1: nothing to draw or plot
+    document.getElementById('mechanism').hidden = true;
+    document.getElementById('plots-section').hidden = true;
+    document.body.dataset.state = 'ready';
+    return;
+  }
   const render = view();
   allPlots();
   const slider = document.getElementById('slider');

@@ -293,6 +293,18 @@ def test_stopped_run_gets_a_report(mlrobot, browser, tmp_path):
     assert status.startswith("Stopped at step 3: 2 of ") and "dead point" in status, status
 
 
+def test_report_without_a_complete_step(mlrobot, browser, tmp_path):
+    """A loop that cannot close on step 1: exit 4, and a page that says so, with nothing drawn."""
+    out = tmp_path / "out"
+    cp = run(mlrobot, "report", REPO / "data" / "invalid" / "loop_cannot_close.json", "-o", out)
+    assert cp.returncode == 4, cp.stderr
+    assert page_data(out / "report.html")["steps"] == []
+    page = open_page(browser, out / "report.html")
+    status = page.inner_text("#status")
+    page.close()
+    assert status.startswith("Stopped at step 1: 0 of ") and "no convergence" in status, status
+
+
 def test_report_that_cannot_be_written(mlrobot, tmp_path):
     """Exit 5 with the file and the system's reason; a symlink at the name is replaced, its
     target untouched; no temporary is left."""
