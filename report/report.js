@@ -510,7 +510,9 @@ function dumpPlots() {
     c.select.value = keep;
     c.draw();
   }
-  const json = JSON.stringify({x_label: xAxis.label, plots: out.map(({u, ...rest}) => rest)});
+  // -0 as "-0": JSON.stringify would write 0, and the numbers are compared bit for bit.
+  const json = JSON.stringify({x_label: xAxis.label, plots: out.map(({u, ...rest}) => rest)},
+                              (k, v) => (Object.is(v, -0) ? '-0' : v));
   document.getElementById('mlrobot-plotted').textContent = json;
   return json;
 }

@@ -24,6 +24,7 @@ import re
 import resource
 import shutil
 import signal
+import struct
 import subprocess
 
 import pytest
@@ -87,6 +88,14 @@ def number(text):
     return None if text == "" else float(text)
 
 
+def bits(x):
+    """A plotted or CSV value as its bits (None for an empty field / a gap); the page's dump
+    writes -0 as "-0"."""
+    if x is None:
+        return None
+    return struct.pack("<d", -0.0 if x == "-0" else float(x))
+
+
 CONFIGS = ["kulkarni1985/config.json", "urdf/spatial_loop.json", "urdf/fourbar.json",
            "urdf/kulkarni1985.json", "examples/slider_crank.json", "examples/four_bar.json",
            "examples/palletizing_arm.json"]
@@ -108,6 +117,7 @@ def test_plots_hold_the_tables(mlrobot, browser, tmp_path, config):
     assert plotted["x_label"] == "step"
     covered = set()
     compared = 0
+    negative_zeros = 0
     for p in plotted["plots"]:
         assert p["x"] == steps  # every step is a frame in these short runs
         header, rows = tables[p["table"]]
@@ -121,7 +131,7 @@ def test_plots_hold_the_tables(mlrobot, browser, tmp_path, config):
                 column = "effort_s" if name.endswith("(force)") else "effort"
                 c, r = header.index(column), names.index(joint)
                 for i, s in enumerate(steps):
-                    assert ys[i] == number(rows[(s - 1) * nrows + r][c])
+                    assert bits(ys[i]) == bits(number(rows[(s - 1) * nrows + r][c]))
                     compared += 1
             continue
         r = p["row"]
@@ -135,7 +145,8 @@ def test_plots_hold_the_tables(mlrobot, browser, tmp_path, config):
             for i, s in enumerate(steps):
                 row = rows[(s - 1) * nrows + r]
                 assert row[0] == str(s) and row[1:1 + nlabels] == layout["labels"][r]
-                assert ys[i] == number(row[c]), (p["table"], r, name, s)
+                assert bits(ys[i]) == bits(number(row[c])), (p["table"], r, name, s)
+                negative_zeros += row[c] == "-0"
                 compared += 1
             covered.add((p["table"], r, name))
     # Every row and column of every table is plotted, but for columns empty in the CSV.
@@ -150,7 +161,8 @@ def test_plots_hold_the_tables(mlrobot, browser, tmp_path, config):
                     continue
                 assert (t, r, name) in covered, (t, r, name)
     assert compared > 100
-    print(f"{config}: {compared} plotted numbers equal to the CSV fields")
+    print(f"{config}: {compared} plotted numbers equal to the CSV fields bit for bit "
+          f"({negative_zeros} of them -0)")
 
 
 @pytest.mark.parametrize("config", CONFIGS[:2])
