@@ -566,7 +566,15 @@ export function start() {
     document.body.dataset.state = 'ready';
     return;
   }
-  const render = view();
+  // Without WebGL the plots and the summary still work; the view says why it is missing.
+  let render = () => {};
+  try {
+    render = view();
+  } catch (e) {
+    const box = document.getElementById('view');
+    box.textContent = `The 3D view could not start (${e && e.message ? e.message : e}); the plots and the summary do not need it.`;
+    document.body.dataset.viewError = String(e && e.message ? e.message : e);
+  }
   allPlots();
   const slider = document.getElementById('slider');
   slider.max = String(nframes - 1);

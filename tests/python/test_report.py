@@ -385,3 +385,21 @@ def test_signal_writes_no_report(mlrobot, tmp_path):
     assert p.returncode == 143, err
     assert "stopped by signal 15" in err and "report.html was not written" in err, err
     assert sorted(x.name for x in out.iterdir()) == [".mlrobot.lock"]
+
+
+def test_plots_without_webgl(mlrobot, tmp_path):
+    """A browser without WebGL: the view says why it is missing, the plots and summary work."""
+    from playwright.sync_api import sync_playwright
+    out = tmp_path / "out"
+    cp = run(mlrobot, "report", REPO / "data" / "kulkarni1985" / "config.json", "-o", out)
+    assert cp.returncode == 0, cp.stderr
+    path = os.environ.get("CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=path, chromium_sandbox=False,
+                              args=CHROMIUM_ARGS[:6] + ["--disable-webgl", "--disable-3d-apis"])
+        page = open_page(b, out / "report.html")
+        assert "WebGL" in page.evaluate("document.body.dataset.viewError")
+        assert "could not start" in page.inner_text("#view")
+        assert page.evaluate("document.querySelectorAll('.uplot').length") > 10
+        assert page.evaluate("document.querySelectorAll('#summary tr').length") > 5
+        b.close()
