@@ -38,18 +38,29 @@ CHROMIUM_ARGS = [
 ]
 
 
-@pytest.fixture(scope="module")
-def browser():
-    """Headless chromium through playwright (fails, no skip, if either is missing)."""
+def chromium_path():
     path = os.environ.get("CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
     if not os.access(path, os.X_OK):
         pytest.fail(f"chromium not found at {path}: install Debian's chromium "
                     "(scripts/install-deps.sh) or set CHROMIUM", pytrace=False)
+    return path
+
+
+@pytest.fixture(scope="module")
+def playwright():
+    """Playwright, for launching /usr/bin/chromium (no browser of its own is downloaded)."""
     from playwright.sync_api import sync_playwright
     with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=path, args=CHROMIUM_ARGS, chromium_sandbox=False)
-        yield b
-        b.close()
+        yield p
+
+
+@pytest.fixture(scope="module")
+def browser(playwright):
+    """Headless chromium through playwright (fails, no skip, if either is missing)."""
+    b = playwright.chromium.launch(executable_path=chromium_path(), args=CHROMIUM_ARGS,
+                                   chromium_sandbox=False)
+    yield b
+    b.close()
 
 
 def open_page(browser, html, fragment=""):
@@ -387,19 +398,18 @@ def test_signal_writes_no_report(mlrobot, tmp_path):
     assert sorted(x.name for x in out.iterdir()) == [".mlrobot.lock"]
 
 
-def test_plots_without_webgl(mlrobot, tmp_path):
+def test_plots_without_webgl(mlrobot, playwright, tmp_path):
     """A browser without WebGL: the view says why it is missing, the plots and summary work."""
-    from playwright.sync_api import sync_playwright
     out = tmp_path / "out"
     cp = run(mlrobot, "report", REPO / "data" / "kulkarni1985" / "config.json", "-o", out)
     assert cp.returncode == 0, cp.stderr
-    path = os.environ.get("CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=path, chromium_sandbox=False,
-                              args=CHROMIUM_ARGS[:6] + ["--disable-webgl", "--disable-3d-apis"])
+    b = playwright.chromium.launch(executable_path=chromium_path(), chromium_sandbox=False,
+                                   args=CHROMIUM_ARGS[:6] + ["--disable-webgl", "--disable-3d-apis"])
+    try:
         page = open_page(b, out / "report.html")
         assert "WebGL" in page.evaluate("document.body.dataset.viewError")
         assert "could not start" in page.inner_text("#view")
         assert page.evaluate("document.querySelectorAll('.uplot').length") > 10
         assert page.evaluate("document.querySelectorAll('#summary tr').length") > 5
+    finally:
         b.close()
