@@ -424,11 +424,11 @@ function tableCard(table, heading, rowText) {
         opts.log = ys[0].every(v => v === null || v > 0);
         opts.colours = [SERIES_COLOURS[0], '#c01010'];
         opts.dashed = [false, true];
-        if (!opts.log) opts.log = false;
       }
       if (ys.every(s => s.every(v => v === null))) continue;  // an empty column (a fixed joint's effort)
       const unit = unitOf(table, g.key, r);
-      const title = (g.columns.length > 1 ? (g.key || 'position') : g.key) + (unit ? ` (${unit})` : '');
+      let title = (g.columns.length > 1 ? (g.key || 'position') : g.key) + (unit ? ` (${unit})` : '');
+      if (g.key === 'sigma_min') title = 'sigma_min / sigma_max' + (opts.log ? ' (log scale)' : '');
       const div = document.createElement('div');
       body.appendChild(div);
       const u = makePlot(div, title, names, ys, opts);
