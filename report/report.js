@@ -472,10 +472,76 @@ function effortCard() {
   plots.push({u, table: 'reactions', row: null, label: null, columns: ['effort'], names});
 }
 
+/// The thesis's comparison (mlrobot compare): per actuator of either robot, its effort in the
+/// mixed-loop robot and in the open-loop equivalent over the frames, and a table of peak and RMS
+/// efforts over every complete step.
+function compareCard() {
+  const c = meta.compare;
+  if (!c || c.actuators.length === 0) return null;
+  const card = document.createElement('div');
+  card.className = 'card';
+  card.dataset.table = 'compare';
+  const head = document.createElement('div');
+  head.className = 'card-head';
+  const h = document.createElement('h3');
+  h.textContent = 'Comparison with the open-loop robot (mlrobot compare): the same motion, each loop removed and ' +
+                  'the joints it drove actuated directly' +
+                  (c.dropped_links.length ? `; links dropped: ${c.dropped_links.join(', ')} (mass ${fmt(c.dropped_mass)})` : '');
+  const select = document.createElement('select');
+  select.dataset.table = 'compare';
+  c.actuators.forEach((a, i) => {
+    const o = document.createElement('option');
+    o.value = String(i);
+    o.textContent = `${a.name} (${a.correspondence}; ${a.mixed && a.open ? 'both robots' : a.mixed ? 'mixed-loop robot' : 'open-loop robot'})`;
+    select.appendChild(o);
+  });
+  head.append(h, select);
+  const table = document.createElement('table');
+  table.className = 'compare';
+  const cell = (tag, text) => { const e = document.createElement(tag); e.textContent = text; return e; };
+  const tr0 = document.createElement('tr');
+  for (const t of ['actuator', 'compared as', 'mixed-loop peak |effort| (step)', 'mixed-loop RMS',
+                   'open-loop peak |effort| (step)', 'open-loop RMS'])
+    tr0.appendChild(cell('th', t));
+  table.appendChild(tr0);
+  const peak = s => (s ? `${fmt(s.peak)} (${s.peak_step})` : '\u2014');
+  for (const a of c.actuators) {
+    const tr = document.createElement('tr');
+    for (const t of [a.name, a.correspondence, peak(a.summary_mixed), a.summary_mixed ? fmt(a.summary_mixed.rms) : '\u2014',
+                     peak(a.summary_open), a.summary_open ? fmt(a.summary_open.rms) : '\u2014'])
+      tr.appendChild(cell('td', t));
+    table.appendChild(tr);
+  }
+  const body = document.createElement('div');
+  body.className = 'card-plots';
+  card.append(head, table, body);
+  document.getElementById('plots').appendChild(card);
+  let mine = [];
+  const draw = () => {
+    for (const p of mine) { p.u.destroy(); plots.splice(plots.indexOf(p), 1); }
+    mine = [];
+    const i = Number(select.value);
+    const names = [], ys = [], dashed = [];
+    if (c.actuators[i].mixed) { names.push('mixed-loop robot'); ys.push(data.compare_mixed.map(v => v[i])); dashed.push(false); }
+    if (c.actuators[i].open) { names.push('open-loop robot'); ys.push(data.compare_open.map(v => v[i])); dashed.push(true); }
+    const div = document.createElement('div');
+    body.appendChild(div);
+    const u = makePlot(div, `effort of ${c.actuators[i].name} in each robot`, names, ys, {dashed});
+    const entry = {u, table: 'compare', row: i, label: [c.actuators[i].name, c.actuators[i].correspondence],
+                   columns: ['effort_mixed', 'effort_open'], names};
+    mine.push(entry);
+    plots.push(entry);
+  };
+  select.addEventListener('change', draw);
+  draw();
+  return {select, draw};
+}
+
 let cards = [];
 
 function allPlots() {
   effortCard();
+  const compare = compareCard();
   const joint = name => model.joints.find(j => j.name === name);
   cards = [
     tableCard('joints', 'Joint variables, rates and accelerations (joints.csv)', (l) => {
@@ -488,6 +554,7 @@ function allPlots() {
     tableCard('links', 'Links: angular velocity and acceleration (links.csv)', (l) => l[0]),
     tableCard('solver', 'Solver: iterations, closure residual, sigma_min / sigma_max of the loop Jacobian, ' +
               'the dynamics self-checks (solver.csv)', (l) => (l[0] === '' ? '(no loop)' : `loop ${l[0]}`)),
+    compare,
   ].filter(c => c);
 }
 

@@ -2,6 +2,7 @@
 // the kept steps and the summary over every step, and the page built from the embedded files of
 // report/ with the data as JSON.
 
+#include <mixedloop/compare.hpp>
 #include <mixedloop/report.hpp>
 #include <mixedloop/table_values.hpp>
 #include <mixedloop/version.hpp>
@@ -16,7 +17,9 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <memory>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -335,9 +338,35 @@ json summaryJson(const ReportSummary& s)
 
 /// The page's data (report.hpp): the metadata through nlohmann-json, the arrays of numbers written
 /// here (shortest round trip for the tables, 7 digits for the geometry).
+/// The comparison with the open-loop equivalent (compare.hpp) for the page: per actuator of either
+/// robot its name, correspondence, and peak and RMS effort in each robot (over every complete step,
+/// as `mlrobot compare` prints them); the efforts of the kept frames are written by dataJson.
+json compareJson(const CompareResult& c, const RunConfig& config)
+{
+  const Model& m = config.model;
+  json actuators = json::array();
+  auto summary = [](const EffortSummary& s, bool present) {
+    if (!present || s.peak_step == 0) return json(nullptr);
+    return json{{"peak", s.peak}, {"peak_step", s.peak_step}, {"rms", s.rms}};
+  };
+  for (std::size_t i = 0; i < c.actuators.variables.size(); ++i) {
+    const int v = c.actuators.variables[i];
+    actuators.push_back({{"name", comparedVariableName(m, v)},
+                         {"correspondence", correspondenceLabel(c, m, static_cast<int>(i))},
+                         {"mixed", bool(c.actuators.mixed[i])},
+                         {"open", bool(c.actuators.open[i])},
+                         {"summary_mixed", summary(c.summary_mixed[i], c.actuators.mixed[i])},
+                         {"summary_open", summary(c.summary_open[i], c.actuators.open[i])}});
+  }
+  json dropped = json::array();
+  for (int l : c.equivalent.dropped_links) dropped.push_back(m.links[static_cast<std::size_t>(l)].name);
+  return {{"actuators", actuators}, {"dropped_links", dropped}, {"dropped_mass", c.equivalent.dropped_mass},
+          {"steps", c.steps}, {"description", describeComparison(c, config)}};
+}
+
 std::string dataJson(const RunConfig& config, const TableValues& values, const RunOutcome& outcome,
                      const ReportSummary& summary, const std::vector<Frame>& frames, int every,
-                     const ReportOptions& options)
+                     const ReportOptions& options, const CompareResult* compare)
 {
   const Model& m = config.model;
   json meta;
@@ -399,6 +428,7 @@ std::string dataJson(const RunConfig& config, const TableValues& values, const R
   }
   meta["tables"] = tables;
   meta["summary"] = summaryJson(summary);
+  if (compare) meta["compare"] = compareJson(*compare, config);
 
   std::string out = "{\"meta\":" + meta.dump();
   out += ",\"steps\":[";
@@ -417,7 +447,26 @@ std::string dataJson(const RunConfig& config, const TableValues& values, const R
     }
     out += ']';
   }
-  out += "}}";
+  out += '}';
+  if (compare) {
+    // Per kept frame, per actuator: the effort in each robot (null where it is not that robot's
+    // actuator, or past the comparison's complete steps), as compare.csv writes it.
+    const std::size_t na = compare->actuators.variables.size();
+    for (const bool mixed : {true, false}) {
+      out += mixed ? ",\"compare_mixed\":[" : ",\"compare_open\":[";
+      for (std::size_t f = 0; f < frames.size(); ++f) {
+        if (f) out += ',';
+        std::vector<double> row(na, std::numeric_limits<double>::quiet_NaN());
+        const int k = frames[f].step - 1;
+        if (k < compare->steps)
+          for (std::size_t a = 0; a < na; ++a)
+            row[a] = mixed ? compare->mixed(k, static_cast<int>(a)) : compare->open(k, static_cast<int>(a));
+        putArray(out, row, putShortest);
+      }
+      out += ']';
+    }
+  }
+  out += '}';
   // Inside <script>, "</script" or "<!--" would end or change the element: '<' only occurs in the
   // JSON's strings, where \u003c is the same character.
   std::string safe;
@@ -490,8 +539,13 @@ Report buildReport(const RunConfig& config, const ReportOptions& options, const 
   const std::vector<Frame> frames = sink.frames();
   for (const auto& f : frames) report.frames.push_back(f.step);
   const std::string name = config.name.empty() ? config.path : config.name;
-  report.html = page("mlrobot report: " + name,
-                     dataJson(config, sink.values(), report.outcome, report.summary, frames, sink.every(), options));
+  // The thesis's comparison with the open-loop robot, for a robot with loops (a third pass: the
+  // mixed-loop run again and the open-loop robot's inverse dynamics at each step).
+  std::unique_ptr<CompareResult> compare;
+  if (options.compare && config.model.nloops() > 0 && report.outcome.stop_signal == 0)
+    compare = std::make_unique<CompareResult>(runComparison(config));
+  report.html = page("mlrobot report: " + name, dataJson(config, sink.values(), report.outcome, report.summary, frames,
+                                                         sink.every(), options, compare.get()));
   return report;
 }
 

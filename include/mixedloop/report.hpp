@@ -25,6 +25,10 @@ struct ReportOptions {
   /// steps of the summary's extrema (at most a few more). 0 keeps every step (every output.every-th
   /// with output.every).
   int max_frames = 1000;
+  /// For a robot with loops, the thesis's comparison with its open-loop equivalent (compare.hpp,
+  /// as `mlrobot compare` with no --keep): each actuator's effort in both robots over the frames,
+  /// and their peak and RMS efforts over every complete step.
+  bool compare = true;
 };
 
 /// One extremum of the summary: its value and the step where it was first reached.

@@ -18,6 +18,7 @@ REPORT_SCREENSHOT_DIR=DIR keeps the screenshots (docs/report-thesis.png is one).
 import csv
 import io
 import json
+import math
 import os
 import pathlib
 import re
@@ -124,6 +125,15 @@ def test_plots_hold_the_tables(mlrobot, browser, tmp_path, config):
     page.close()
     data = page_data(html)
     tables = {t: read_table(out / f"{t}.csv") for t in TABLES}
+    compare = data["meta"].get("compare")
+    if data["meta"]["model"]["loops"]:
+        # The comparison with the open-loop robot: its plots against mlrobot compare's table.
+        assert compare is not None
+        cp = run(mlrobot, "compare", REPO / "data" / config, "-o", out)
+        assert cp.returncode == 0, cp.stderr
+        tables["compare"] = read_table(out / "compare.csv")
+    else:
+        assert compare is None
     steps = sorted({int(r[0]) for r in tables["joints"][1]})
     assert plotted["x_label"] == "step"
     covered = set()
@@ -131,6 +141,20 @@ def test_plots_hold_the_tables(mlrobot, browser, tmp_path, config):
     negative_zeros = 0
     for p in plotted["plots"]:
         assert p["x"] == steps  # every step is a frame in these short runs
+        if p["table"] == "compare":
+            header, rows = tables["compare"]
+            na = len(compare["actuators"])
+            a = p["row"]
+            assert p["label"] == [compare["actuators"][a]["name"], compare["actuators"][a]["correspondence"]]
+            for name, ys in zip(p["names"], p["ys"]):
+                c = header.index({"mixed-loop robot": "effort_mixed", "open-loop robot": "effort_open"}[name])
+                for i, s in enumerate(steps):
+                    row = rows[(s - 1) * na + a]
+                    assert row[0] == str(s) and row[3] == compare["actuators"][a]["correspondence"]
+                    assert bits(ys[i]) == bits(number(row[c])), ("compare", a, name, s)
+                    compared += 1
+                covered.add(("compare", a, name))
+            continue
         header, rows = tables[p["table"]]
         layout = data["meta"]["tables"][p["table"]]
         nrows = len(layout["labels"])
@@ -171,6 +195,10 @@ def test_plots_hold_the_tables(mlrobot, browser, tmp_path, config):
                 if all(rows[k * nrows + r][c] == "" for k in range(len(steps))):
                     continue
                 assert (t, r, name) in covered, (t, r, name)
+    if compare:  # every actuator, in each robot that has it
+        for a, act in enumerate(compare["actuators"]):
+            for robot, present in (("mixed-loop robot", act["mixed"]), ("open-loop robot", act["open"])):
+                assert (("compare", a, robot) in covered) == present, (a, robot)
     assert compared > 100
     print(f"{config}: {compared} plotted numbers equal to the CSV fields bit for bit "
           f"({negative_zeros} of them -0)")
@@ -413,3 +441,31 @@ def test_plots_without_webgl(mlrobot, playwright, tmp_path):
         assert page.evaluate("document.querySelectorAll('#summary tr').length") > 5
     finally:
         b.close()
+
+
+@pytest.mark.parametrize("config", ["kulkarni1985/config.json", "examples/palletizing_arm.json"])
+def test_compare_summary_matches_compare_csv(mlrobot, tmp_path, config):
+    """The report's comparison table (peak |effort| with its step, RMS, per actuator and robot)
+    against the same extremes computed here from mlrobot compare's compare.csv."""
+    out = tmp_path / "out"
+    cp = run(mlrobot, "run", REPO / "data" / config, "-o", out, "--report")
+    assert cp.returncode == 0, cp.stderr
+    cp = run(mlrobot, "compare", REPO / "data" / config, "-o", out)
+    assert cp.returncode == 0, cp.stderr
+    c = page_data(out / "report.html")["meta"]["compare"]
+    header, rows = read_table(out / "compare.csv")
+    na = len(c["actuators"])
+    steps = len(rows) // na
+    for a, act in enumerate(c["actuators"]):
+        for robot, column in (("mixed", "effort_mixed"), ("open", "effort_open")):
+            col = header.index(column)
+            values = [rows[k * na + a][col] for k in range(steps)]
+            s = act["summary_" + robot]
+            if not act[robot]:
+                assert s is None and all(v == "" for v in values)
+                continue
+            e = [abs(float(v)) for v in values]
+            assert s["peak"] == max(e)
+            assert s["peak_step"] == 1 + e.index(max(e))
+            rms = math.sqrt(sum(x * x for x in e) / len(e))
+            assert abs(s["rms"] - rms) <= 1e-12 * max(1.0, rms)
