@@ -349,6 +349,17 @@ function series(table, r, c) {
 
 const plots = [];  // every uPlot instance shown, with what it holds
 
+/// A card's own plots: `mine` is emptied (its plots destroyed and dropped from `plots`), or gets
+/// one more (shown in `plots` too).
+function dropPlots(mine) {
+  for (const p of mine) { p.u.destroy(); plots.splice(plots.indexOf(p), 1); }
+  mine.length = 0;
+}
+function keepPlot(mine, entry) {
+  mine.push(entry);
+  plots.push(entry);
+}
+
 function stepMarker(u) {
   const x = u.valToPos(xAxis.values[frame], 'x', true);
   const ctx = u.ctx;
@@ -408,10 +419,9 @@ function tableCard(table, heading, rowText) {
   body.className = 'card-plots';
   card.append(head, body);
   document.getElementById('plots').appendChild(card);
-  let mine = [];
+  const mine = [];
   const draw = () => {
-    for (const p of mine) { p.u.destroy(); plots.splice(plots.indexOf(p), 1); }
-    mine = [];
+    dropPlots(mine);
     const r = Number(select.value);
     for (const g of plotGroups(t.number_columns)) {
       const cols = g.columns.map(c => t.number_columns.indexOf(c));
@@ -432,9 +442,7 @@ function tableCard(table, heading, rowText) {
       const div = document.createElement('div');
       body.appendChild(div);
       const u = makePlot(div, title, names, ys, opts);
-      const entry = {u, table, row: r, label: t.labels[r], columns: g.columns, names};
-      mine.push(entry);
-      plots.push(entry);
+      keepPlot(mine, {u, table, row: r, label: t.labels[r], columns: g.columns, names});
     }
   };
   select.addEventListener('change', draw);
@@ -516,10 +524,9 @@ function compareCard() {
   body.className = 'card-plots';
   card.append(head, table, body);
   document.getElementById('plots').appendChild(card);
-  let mine = [];
+  const mine = [];
   const draw = () => {
-    for (const p of mine) { p.u.destroy(); plots.splice(plots.indexOf(p), 1); }
-    mine = [];
+    dropPlots(mine);
     const i = Number(select.value);
     const names = [], ys = [], dashed = [];
     if (c.actuators[i].mixed) { names.push('mixed-loop robot'); ys.push(data.compare_mixed.map(v => v[i])); dashed.push(false); }
@@ -527,10 +534,8 @@ function compareCard() {
     const div = document.createElement('div');
     body.appendChild(div);
     const u = makePlot(div, `effort of ${c.actuators[i].name} in each robot`, names, ys, {dashed});
-    const entry = {u, table: 'compare', row: i, label: [c.actuators[i].name, c.actuators[i].correspondence],
-                   columns: ['effort_mixed', 'effort_open'], names};
-    mine.push(entry);
-    plots.push(entry);
+    keepPlot(mine, {u, table: 'compare', row: i, label: [c.actuators[i].name, c.actuators[i].correspondence],
+                    columns: ['effort_mixed', 'effort_open'], names});
   };
   select.addEventListener('change', draw);
   draw();
