@@ -174,7 +174,7 @@ std::string refuseAboveBound(const Model& model, const Actuation& task, const Da
   return m.str();
 }
 
-/// joints.csv's number columns: q, qd, qdd (TableValues' layout; checked in checkRunConfig).
+/// joints.csv's number columns: q, qd, qdd (TableValues' joints layout, whose header the table tests check).
 constexpr std::size_t kJointsColumns = 3;
 
 /// The driven angles of the joints table from the motion as the file gives it (in units.angle,
