@@ -99,8 +99,28 @@ std::string completeText(int step)
 }
 
 /// The message of a numerical failure at `step` ("step 3: loop 'base' (cut joint ...): ...").
-std::string failureText(const Model& model, const Actuation& task, const SolverSettings& solver,
-                        const LoopClosureResult& res, int step)
+/// "'j1' = 123.4567891 deg": the driven values of group `group` at its last closed point (where a
+/// warm step stopped), in the configuration's units, to 10 digits.
+std::string drivenValues(const Model& model, const Actuation& task, const RunConfig& config,
+                         const Data& data, int group)
+{
+  const auto& mg = task.groups[static_cast<std::size_t>(group)];
+  const auto& g = data.groups[static_cast<std::size_t>(group)];
+  std::ostringstream s;
+  s.precision(10);
+  for (std::size_t di = 0; di < mg.driven.size(); ++di) {
+    const int var = mg.driven[di];
+    const bool angle = model.variables[static_cast<std::size_t>(var)].kind == VariableKind::Theta;
+    const double value = g.last_driven.coeff(static_cast<Eigen::Index>(di));
+    s << (di > 0 ? ", " : "") << variableName(model, var) << " = "
+      << (angle ? value / config.units.toRadians() : value) << " "
+      << (angle ? (config.units.angle == AngleUnit::Degree ? "deg" : "rad") : config.units.length);
+  }
+  return s.str();
+}
+
+std::string failureText(const Model& model, const Actuation& task, const RunConfig& config,
+                        const Data& data, const LoopClosureResult& res, int step)
 {
   const auto& loop = model.loops[static_cast<std::size_t>(res.loop)];
   std::ostringstream s;
@@ -109,9 +129,24 @@ std::string failureText(const Model& model, const Actuation& task, const SolverS
     << quoted(model.joints[static_cast<std::size_t>(loop.cut_joint)].name);
   if (task.groups[static_cast<std::size_t>(res.group)].loops.size() > 1)
     s << ", solved with loops " << groupLoops(model, task, res.group);
-  s << "): " << toString(res.status) << " after " << res.iterations << " iterations, residual "
-    << res.residual << ", sigma_min/sigma_max " << res.sigma_min << " (dead-point tolerance "
-    << solver.dead_point_tolerance << ")";
+  s << "): " << toString(res.status);
+  if (res.between_steps) {
+    // Continuation from step - 1 stopped short of this step's driven values.
+    s << (res.status == SolveStatus::DeadPoint ? ": limit position between steps "
+                                               : ": the loop stopped closing between steps ")
+      << (step - 1) << " and " << step << ", at " << drivenValues(model, task, config, data, res.group)
+      << " (sigma_min/sigma_max from " << res.sigma_before << " at step " << (step - 1) << " to "
+      << res.sigma_min << "; dead-point tolerance " << config.solver.dead_point_tolerance << ")";
+    if (res.status == SolveStatus::DeadPoint)
+      s << ": the loop Jacobian loses rank there (a locking position); the driven motion cannot go past it";
+    else
+      s << ": the corrector did not converge beyond it, residual " << res.residual;
+    s << completeText(step);
+    return s.str();
+  }
+  s << " after " << res.iterations << " iterations, residual " << res.residual
+    << ", sigma_min/sigma_max " << res.sigma_min << " (dead-point tolerance "
+    << config.solver.dead_point_tolerance << ")";
   if (res.status == SolveStatus::DeadPoint)
     s << ": the loop Jacobian lost rank (a locking position)";
   else
@@ -131,47 +166,6 @@ std::string stopText(int value, int step)
     s += "on request (stop flag " + std::to_string(value) + ")";
   }
   return s + " before the step";
-}
-
-/// The largest scaled residual (translation / L, rotation) of the loops of `task`.
-double largestScaledResidual(const Actuation& task, const Data& data, int& loop)
-{
-  double worst = 0;
-  for (const auto& g : task.groups)
-    for (int l : g.loops) {
-      const double r = data.loops[static_cast<std::size_t>(l)].residual / g.scale;
-      if (!(r <= worst)) {
-        worst = r;
-        loop = l;
-      }
-    }
-  return worst;
-}
-
-/// The stagnation rule of the closure accepts a residual that grows with |q|; above
-/// max(tolerance, detail::kMaxAcceptedResidual) it is no closure. If the closure `res` is above the bound,
-/// turns it into NoConvergence at the worst loop and returns the step's message; otherwise "".
-std::string refuseAboveBound(const Model& model, const Actuation& task, const Data& data,
-                             const SolverSettings& solver, int step, LoopClosureResult& res)
-{
-  int loop = -1;
-  const double worst = largestScaledResidual(task, data, loop);
-  const double bound = std::max(solver.tolerance, detail::kMaxAcceptedResidual);
-  if (!(worst > bound)) return {};
-  const auto& state = data.loops[static_cast<std::size_t>(loop)];
-  res.status = SolveStatus::NoConvergence;
-  res.loop = loop;
-  res.group = task.loop_group[static_cast<std::size_t>(loop)];
-  res.residual = state.residual;
-  res.sigma_min = state.sigma_min;
-  res.iterations = state.iterations;
-  std::ostringstream m;
-  m.precision(3);
-  m << "step " << step << ": loop " << quoted(model.loops[static_cast<std::size_t>(loop)].name)
-    << ": no convergence: closed only to a scaled residual of " << worst << ", above the bound " << bound
-    << " (the larger of solver.tolerance and " << detail::kMaxAcceptedResidual
-    << "): its joint values are too large to close in double precision" << completeText(step);
-  return m.str();
 }
 
 /// joints.csv's number columns: q, qd, qdd (TableValues' joints layout, whose header the table tests check).
@@ -427,11 +421,10 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
     }
     setDrivenStep(run, step, q, qd, qdd);
     LoopClosureResult res = analyzeKinematics(model, task, data, q, qd, qdd, config.solver);
-    const std::string above_bound = res ? refuseAboveBound(model, task, data, config.solver, step, res) : "";
     if (!res) {
       outcome.failure = res;
       outcome.failed_step = step;
-      outcome.message = above_bound.empty() ? failureText(model, task, config.solver, res, step) : above_bound;
+      outcome.message = failureText(model, task, config, data, res, step);
       break;
     }
     computeDynamics(model, task, data, run.loads);

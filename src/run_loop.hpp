@@ -17,11 +17,6 @@ namespace detail {
 /// thousandth of the loop's size and 0.06 degrees; beyond it the "solution" is the estimates.
 constexpr double kMaxSolverTolerance = 1e-3;
 constexpr int kMaxSolverIterations = 1000;
-/// No closure is accepted whose scaled residual is above max(tolerance, this): the stagnation rule
-/// of the loop closure accepts 100 eps times the largest |q| of the loop (an estimate of 1e12 gave
-/// 2.8e-4); this bound lets it accept at |q| up to about 4.5e4 rad or loop sizes, and stops the run
-/// (exit 4, "no convergence") beyond.
-constexpr double kMaxAcceptedResidual = 1e-9;
 
 /// What one run reads. A sweep variant shares `task` (and usually `model`) with the others and has
 /// its own motion and loads; everything else comes from `config`.
@@ -74,7 +69,7 @@ std::string mobilityMessage(const RunParts& run, const MobilityReport& r);
 /// Runs every step of `run` on `data` (made for run.model and run.task, any warm start) into
 /// `sink`. A mobility failure throws InputError ("FILE: loop ... is under-determined ...");
 /// a numerical failure stops the loop and is reported in the outcome: a loop that does not close
-/// (or closes only above kMaxAcceptedResidual), a dead point, or a step whose results are not all
+/// (within the solver's iteration limit), a dead point or a limit position between two steps, or a step whose results are not all
 /// finite (the inputs overflow double precision; RunOutcome::non_finite names the quantity). The
 /// sink gets only the steps before it (every one: a sink that writes every output.every-th step
 /// picks them, RunConfig::writesStep). `stop` (if given) is

@@ -38,6 +38,11 @@ template <typename S> struct LoopReportTpl {
   int iterations = 0;
   S residual = S(0);   ///< norm of (translation, L * rotation vector) of the loop transform
   S sigma_min = S(0);  ///< smallest singular value of the group's scaled J_u over the largest
+  /// Continuation substeps the step took beyond its own (0: the step was closed in one piece).
+  int substeps = 0;
+  /// The step crossed a change point (a bifurcation where two assembly branches meet, as a
+  /// parallelogram folding flat), staying on the branch it was on.
+  bool change_point = false;
 };
 
 /// Workspace of one loop group: the scaled loop Jacobian and its factorization. Rows of loop l are
@@ -63,6 +68,23 @@ template <typename S> struct GroupDataTpl {
   /// Right singular vectors of J_u's triangular factor from the last step (where the Jacobi sweeps
   /// of detail::sigmaRatio start).
   MatrixX V;
+  /// The length scale L of the rows in use: the task's (from the zero pose) until a cold closure
+  /// assembles the loops, then the size of the assembled loops (detail::assembledScale).
+  S scale = S(1);
+  /// sigma_min / sigma_max at the last closed solution.
+  S sigma = S(1);
+  /// Continuation workspace: the driven values at the start of the step and the step's target,
+  /// the unknowns of the line search's base point and of the predicted start.
+  VectorX from_driven;
+  VectorX to_driven;
+  VectorX base;
+  VectorX predicted;
+  VectorX turns;  ///< the whole turns taken off each revolute unknown while it is iterated
+  /// J_u at the last closed solution and J_u_last^T J_u: the sign of its determinant tells a
+  /// change point crossed between two solutions.
+  MatrixX Ju_last;
+  MatrixX Ju_oriented;
+  MatrixX gram;
 
   GroupDataTpl(int rows, int nu, int nd)
       : Ju(MatrixX::Zero(rows, nu)),
@@ -75,7 +97,15 @@ template <typename S> struct GroupDataTpl {
         svd(nu, nu),
         last_driven(VectorX::Zero(nd)),
         last_unknown(VectorX::Zero(nu)),
-        V(MatrixX::Identity(nu, nu))
+        V(MatrixX::Identity(nu, nu)),
+        from_driven(VectorX::Zero(nd)),
+        to_driven(VectorX::Zero(nd)),
+        base(VectorX::Zero(nu)),
+        predicted(VectorX::Zero(nu)),
+        turns(VectorX::Zero(nu)),
+        Ju_last(MatrixX::Zero(rows, nu)),
+        Ju_oriented(MatrixX::Zero(rows, nu)),
+        gram(MatrixX::Zero(nu, nu))
   {
   }
 };
@@ -169,6 +199,7 @@ template <typename S> struct DataTpl {
     statics.reserve(task->groups.size());
     for (const auto& g : task->groups) {
       groups.emplace_back(g.rows(), g.nu(), g.nd());
+      groups.back().scale = g.scale;
       statics.emplace_back(g.nu(), static_cast<int>(g.loops.size()));
     }
   }

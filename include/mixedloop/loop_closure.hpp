@@ -14,6 +14,8 @@
 #include <mixedloop/actuation.hpp>
 #include <mixedloop/kinematics.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace mixedloop {
@@ -33,6 +35,14 @@ template <typename S> struct LoopClosureResultTpl {
   int iterations = 0;
   S residual = S(0);
   S sigma_min = S(0);
+  int substeps = 0;  ///< continuation substeps over every group
+  /// A failure of a warm step: it happened between the last solution and this step's driven
+  /// values, `fraction` of the way (the last closed point; a limit position when status is
+  /// DeadPoint), with sigma_min / sigma_max `sigma_before` at the last solution and sigma_min at
+  /// the last closed point.
+  bool between_steps = false;
+  S fraction = S(1);
+  S sigma_before = S(0);
   explicit operator bool() const { return status == SolveStatus::Ok; }
 };
 
@@ -42,6 +52,9 @@ using LoopClosureResult = LoopClosureResultTpl<double>;
 namespace detail {
 
 /// Residual of one loop into rows [6 li, 6 li + 6) of g.rhs (scaled); returns its unscaled norm.
+/// The translation is the displacement of the cut joint's origin (loop.cut_point, fixed in the
+/// closing link k) by the loop transform E: E p - p, so that it does not depend on where k's frame
+/// is drawn; the rotation is E's rotation vector.
 template <typename S>
 S loopResidual(const ModelTpl<S>& model, const DataTpl<S>& data, const LoopTpl<S>& loop, S scale,
                GroupDataTpl<S>& g, int li)
@@ -50,20 +63,29 @@ S loopResidual(const ModelTpl<S>& model, const DataTpl<S>& data, const LoopTpl<S
   TransformTpl<S> closing;  // 0_T_k as the cut joint places it
   applyPost(cut.shape, data.oMj[static_cast<std::size_t>(loop.cut_joint)], cut.post, closing);
   const TransformTpl<S> e = data.oMi[static_cast<std::size_t>(loop.child_link)].inverse() * closing;
-  const Vector3Tpl<S> t = e.translation();
+  const Vector3Tpl<S> t = e.translation() + (e.linear() * loop.cut_point - loop.cut_point);
   const Vector3Tpl<S> w = spatial::logSO3<S>(e.linear());
   g.rhs.template segment<3>(6 * li) = t / scale;
   g.rhs.template segment<3>(6 * li + 3) = w;
   return std::sqrt(t.squaredNorm() + scale * scale * w.squaredNorm());
 }
 
-/// Scaled loop-frame column of variable `var` with sign `sign`, from a base-frame twist.
+/// The linear change of a loop's rows from the velocity of k's frame origin to that of the cut
+/// point p (v_p = v + w x p); `p_scaled` is p / L, for rows already scaled.
+template <typename S> void shiftToCutPoint(Vector6Tpl<S>& rows, const Vector3Tpl<S>& p_scaled)
+{
+  rows.template head<3>() += rows.template tail<3>().cross(p_scaled);
+}
+
+/// Scaled loop-frame column of variable `var` with sign `sign`, from a base-frame twist: the
+/// velocity of the cut point (p_scaled = cut point / L) and the angular velocity, in k's frame.
 template <typename S>
-Vector6Tpl<S> loopColumn(const ModelTpl<S>& model, const TransformTpl<S>& k_T_0, S scale, int var,
-                         int sign, const Vector6Tpl<S>& xi)
+Vector6Tpl<S> loopColumn(const ModelTpl<S>& model, const TransformTpl<S>& k_T_0, S scale,
+                         const Vector3Tpl<S>& p_scaled, int var, int sign, const Vector6Tpl<S>& xi)
 {
   Vector6Tpl<S> col = spatial::adjoint<S>(k_T_0, xi) * S(sign);
   col.template head<3>() /= scale;
+  shiftToCutPoint(col, p_scaled);
   if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S) col *= scale;
   return col;
 }
@@ -98,9 +120,10 @@ void buildGroupJacobian(const ModelTpl<S>& model, const ActuationTpl<S>& task,
   for (std::size_t li = 0; li < mg.loops.size(); ++li) {
     const auto& loop = model.loops[static_cast<std::size_t>(mg.loops[li])];
     const TransformTpl<S> k_T_0 = data.oMi[static_cast<std::size_t>(loop.child_link)].inverse();
+    const Vector3Tpl<S> p_scaled = loop.cut_point / g.scale;
     for (std::size_t vi = 0; vi < loop.variables.size(); ++vi) {
       const int var = loop.variables[vi];
-      const Vector6Tpl<S> col = loopColumn(model, k_T_0, mg.scale, var, loop.variable_signs[vi],
+      const Vector6Tpl<S> col = loopColumn(model, k_T_0, g.scale, p_scaled, var, loop.variable_signs[vi],
                                            data.axis[static_cast<std::size_t>(var)]);
       if (task.isDriven(var))
         g.Jd.col(indexIn(mg.driven, var)).template segment<6>(6 * static_cast<Eigen::Index>(li)) += col;
@@ -221,76 +244,123 @@ void placeGroup(const ModelTpl<S>& model, DataTpl<S>& data, const Eigen::MatrixB
   for (int ji : mg.place_cut) placeJoint(model, data, q, ji);
 }
 
+/// Places group mg at q, writes its scaled residual into g.rhs and each loop's unscaled residual
+/// into data.loops; returns the norm of the scaled residual.
+template <typename S, typename VecQ>
+S evaluateGroup(const ModelTpl<S>& model, DataTpl<S>& data, const Eigen::MatrixBase<VecQ>& q,
+                const LoopGroupTpl<S>& mg, GroupDataTpl<S>& g)
+{
+  placeGroup(model, data, q, mg);
+  for (std::size_t li = 0; li < mg.loops.size(); ++li) {
+    const int l = mg.loops[li];
+    data.loops[static_cast<std::size_t>(l)].residual =
+        loopResidual(model, data, model.loops[static_cast<std::size_t>(l)], g.scale, g, static_cast<int>(li));
+  }
+  return g.rhs.norm();
+}
+
+/// The largest change of the unknowns (scaled: radians, or loop sizes) that the predictor takes in
+/// one piece; a larger one divides the step (continueGroup).
+constexpr double kMaxPredictedChange = 0.1;
+/// A corrector may move the unknowns from the predicted point by at most this fraction of the
+/// predicted change (or kMinCorrection when that is smaller): more is a jump to another branch.
+constexpr double kMaxCorrectionRatio = 0.5;
+constexpr double kMinCorrection = 1e-3;
+/// Halving the step ends below this change of the driven values (scaled): a limit position.
+constexpr double kMinDrivenPiece = 1e-11;
+/// A failed continuation whose smallest sigma_min / sigma_max on the way is below this is a
+/// limit position (sigma falls as the square root of the distance to a fold); otherwise the
+/// corrector failed for another reason (no convergence).
+constexpr double kLimitSigma = 1e-3;
+/// Line search of the corrector: the full Newton step halved at most this many times.
+constexpr int kMaxStepHalvings = 16;
+
 /// First-order predictor of a warm start: the unknowns start from the group's last solution,
 /// moved along the solution curve by the change of the driven values, dq_u = -J_u^+ J_d dq_d, on
-/// the last step's Jacobian and factorization (the loop velocity solve with dq_d for qd_d).
+/// the last solution's Jacobian and factorization (the loop velocity solve with dq_d for qd_d).
 /// Newton then starts from a residual of second order in the step. Writes the start into the
-/// unknown entries of q; returns whether the prediction moved it off the last solution.
+/// unknown entries of q: the prediction when its largest scaled change is at most
+/// kMaxPredictedChange, the last solution otherwise; returns that largest change (0 when the
+/// driven values did not move, infinite when it is not finite).
 template <typename S, typename VecQ>
-bool predictUnknowns(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, GroupDataTpl<S>& g,
-                     Eigen::MatrixBase<VecQ>& q)
+S predictUnknowns(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, GroupDataTpl<S>& g,
+                  Eigen::MatrixBase<VecQ>& q)
 {
   for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui)
     q[mg.unknowns[ui]] = g.last_unknown.coeff(static_cast<Eigen::Index>(ui));
-  if (mg.unknowns.empty()) return false;
+  if (mg.unknowns.empty()) return S(0);
   bool moved = false;
   for (std::size_t di = 0; di < mg.driven.size(); ++di) {
     const int var = mg.driven[di];
     const S d = q[var] - g.last_driven.coeff(static_cast<Eigen::Index>(di));
     moved = moved || d != S(0);
-    g.xd.coeffRef(static_cast<Eigen::Index>(di)) = toScaled(model, var, mg.scale, d);
+    g.xd.coeffRef(static_cast<Eigen::Index>(di)) = toScaled(model, var, g.scale, d);
   }
-  if (!moved) return false;
+  if (!moved) return S(0);
   g.rhs.noalias() = -g.Jd * g.xd;
   qrSolveInPlace(g.qr, g.rhs, g.x);
-  // A large predicted change (near a dead point, or a big jump of the driven values) is left to
-  // Newton from the last solution, as without a predictor.
-  if (!(g.x.cwiseAbs().maxCoeff() <= S(0.1))) return false;
+  const S change = g.x.cwiseAbs().maxCoeff();
+  if (!(change <= S(kMaxPredictedChange)))
+    return change == change ? change : std::numeric_limits<S>::infinity();
   for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
     const int var = mg.unknowns[ui];
-    q[var] += fromScaled(model, var, mg.scale, g.x.coeff(static_cast<Eigen::Index>(ui)));
+    q[var] += fromScaled(model, var, g.scale, g.x.coeff(static_cast<Eigen::Index>(ui)));
   }
-  return true;
+  return change;
 }
 
-/// Stagnation: a Newton step (on the Jacobian at this q) of a few units in the last place of
-/// every unknown cannot lower the residual further; it is then at the resolution of q itself
-/// (large unwrapped angles, where eps |q| exceeds the tolerance). That counts as closed if the
-/// residual is within a small multiple of that resolution; otherwise the iteration goes on to its
-/// limit (a loop that cannot close). `step` is the scaled Newton step in g.x.
-template <typename S, typename VecQ>
-bool stagnated(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, const GroupDataTpl<S>& g,
-               const Eigen::MatrixBase<VecQ>& q, S scaled_residual)
+/// The whole turns in an angle beyond 16 pi (8 turns), angle - remainder(angle, 2 pi), exact; 0
+/// within it, where the angle's own resolution (eps |angle|, below 1.2e-14) is far inside any
+/// tolerance and wrapping would only cost time.
+template <typename S> S wholeTurns(S angle)
 {
-  const S eps = std::numeric_limits<S>::epsilon();
-  S resolution = S(1);  // the largest |q| of the loop variables (lengths / L)
-  for (int var : mg.driven)
-    resolution = std::max(resolution, toScaled(model, var, mg.scale, S(std::abs(q[var]))));
+  const S two_pi = S(6.283185307179586476925286766559005768L);
+  return std::abs(angle) <= S(8) * two_pi ? S(0) : angle - std::remainder(angle, two_pi);
+}
+
+/// Revolute unknowns are iterated as angles of at most 8 turns, where their resolution does not
+/// decay with the turns: takes the whole turns off the start (kept in g.turns; the start itself
+/// in g.predicted).
+template <typename S, typename VecQ>
+void takeTurnsOff(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, GroupDataTpl<S>& g,
+                  Eigen::MatrixBase<VecQ>& q)
+{
   for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
     const int var = mg.unknowns[ui];
-    const S qs = toScaled(model, var, mg.scale, S(std::abs(q[var])));
-    if (std::abs(g.x.coeff(static_cast<Eigen::Index>(ui))) > S(8) * eps * std::max(S(1), qs)) return false;
-    resolution = std::max(resolution, qs);
+    const auto u = static_cast<Eigen::Index>(ui);
+    g.predicted.coeffRef(u) = q[var];
+    const bool angle = model.variables[static_cast<std::size_t>(var)].kind == VariableKind::Theta;
+    const S turns = angle ? wholeTurns(S(q[var])) : S(0);
+    g.turns.coeffRef(u) = turns;
+    if (turns != S(0)) q[var] -= turns;
   }
-  return scaled_residual <= S(100) * eps * resolution;
 }
 
-/// Newton iteration of one group from the start in q; returns whether it converged and leaves
-/// the iteration count in `it`.
+/// Puts the turns of the start back on the unknowns, so that they continue from it.
 template <typename S, typename VecQ>
-bool closeGroup(const ModelTpl<S>& model, const ActuationTpl<S>& task, const LoopGroupTpl<S>& mg,
-                DataTpl<S>& data, GroupDataTpl<S>& g, Eigen::MatrixBase<VecQ>& q, bool predicted,
-                const SolverSettingsTpl<S>& settings, int& it)
+void putTurnsBack(const LoopGroupTpl<S>& mg, const GroupDataTpl<S>& g, Eigen::MatrixBase<VecQ>& q)
 {
+  for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
+    const S turns = g.turns.coeff(static_cast<Eigen::Index>(ui));
+    if (turns != S(0)) q[mg.unknowns[ui]] += turns;
+  }
+}
+
+/// Damped Newton iteration of one group from the start in q (revolute unknowns wrapped,
+/// takeTurnsOff): each step is the least-squares Newton step on the rank-revealing QR of J_u,
+/// halved (up to kMaxStepHalvings times) until the scaled residual norm f decreases by the
+/// Armijo rule, f_new <= (1 - 1e-4 alpha) f. Returns whether it converged and leaves the
+/// iteration count in `it`, the placements and g.rhs at the last point and g.qr factorized there.
+/// A start that no step can improve (a local minimum of the residual: the links cannot meet, or
+/// rounding above the tolerance) stops the iteration there, not converged.
+template <typename S, typename VecQ>
+bool newtonIterate(const ModelTpl<S>& model, const ActuationTpl<S>& task, const LoopGroupTpl<S>& mg,
+                   DataTpl<S>& data, GroupDataTpl<S>& g, Eigen::MatrixBase<VecQ>& q, bool predicted,
+                   const SolverSettingsTpl<S>& settings, int& it)
+{
+  S f = evaluateGroup(model, data, q, mg, g);
   for (it = 0;; ++it) {
-    placeGroup(model, data, q, mg);
-    for (std::size_t li = 0; li < mg.loops.size(); ++li) {
-      const int l = mg.loops[li];
-      data.loops[static_cast<std::size_t>(l)].residual =
-          loopResidual(model, data, model.loops[static_cast<std::size_t>(l)], mg.scale, g, static_cast<int>(li));
-    }
-    const S scaled = g.rhs.norm();
-    if (!(scaled == scaled)) {  // NaN: diverged
+    if (!(f <= std::numeric_limits<S>::max())) {  // NaN or infinite: diverged
       buildGroupJacobian(model, task, mg, data, g);
       g.qr.compute(g.Ju);
       return false;
@@ -299,10 +369,10 @@ bool closeGroup(const ModelTpl<S>& model, const ActuationTpl<S>& task, const Loo
     // correction lands near machine precision, and so must the corrected prediction.
     const bool first_predicted = predicted && it == 0 && it < settings.max_iterations;
     const bool converged =
-        scaled <= settings.tolerance && !(first_predicted && scaled > S(0.01) * settings.tolerance);
+        f <= settings.tolerance && !(first_predicted && f > S(0.01) * settings.tolerance);
     // After the predictor the residual is of second order in the step: one correction on the
     // last factorization (J_u of the previous solution) gains as much as a Newton step.
-    const bool chord = first_predicted && !converged && scaled <= S(1e-4);
+    const bool chord = first_predicted && !converged && f <= S(1e-4);
     if (!chord) {
       buildGroupJacobian(model, task, mg, data, g);
       g.qr.compute(g.Ju);
@@ -311,11 +381,315 @@ bool closeGroup(const ModelTpl<S>& model, const ActuationTpl<S>& task, const Loo
     if (it >= settings.max_iterations) return false;
     g.rhs = -g.rhs;
     qrSolveInPlace(g.qr, g.rhs, g.x);
-    if (!chord && scaled > settings.tolerance && stagnated(model, mg, g, q, scaled)) return true;
-    for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
-      const int var = mg.unknowns[ui];
-      q[var] += fromScaled(model, var, mg.scale, g.x.coeff(static_cast<Eigen::Index>(ui)));
+    for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui)
+      g.base.coeffRef(static_cast<Eigen::Index>(ui)) = q[mg.unknowns[ui]];
+    S alpha = S(1);
+    bool decreased = false;
+    for (int halving = 0; halving <= kMaxStepHalvings && !decreased; ++halving, alpha /= S(2)) {
+      for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
+        const int var = mg.unknowns[ui];
+        q[var] = g.base.coeff(static_cast<Eigen::Index>(ui)) +
+                 fromScaled(model, var, g.scale, S(alpha * g.x.coeff(static_cast<Eigen::Index>(ui))));
+      }
+      const S trial = evaluateGroup(model, data, q, mg, g);
+      decreased = trial <= (S(1) - S(1e-4) * alpha) * f || trial <= settings.tolerance;
+      if (decreased) f = trial;
     }
+    if (decreased) continue;
+    // No step along the Newton direction lowers the residual: back to the base point, where the
+    // factorization is (a failed chord step retries with a new Jacobian).
+    for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui)
+      q[mg.unknowns[ui]] = g.base.coeff(static_cast<Eigen::Index>(ui));
+    f = evaluateGroup(model, data, q, mg, g);
+    if (!chord) return false;
+    predicted = false;
+  }
+}
+
+/// Newton iteration of one group from the start in q (newtonIterate, with the revolute unknowns
+/// wrapped while it runs); returns whether it converged and leaves the iteration count in `it`.
+/// g.predicted keeps the start.
+template <typename S, typename VecQ>
+bool closeGroup(const ModelTpl<S>& model, const ActuationTpl<S>& task, const LoopGroupTpl<S>& mg,
+                DataTpl<S>& data, GroupDataTpl<S>& g, Eigen::MatrixBase<VecQ>& q, bool predicted,
+                const SolverSettingsTpl<S>& settings, int& it)
+{
+  takeTurnsOff(model, mg, g, q);
+  const bool converged = newtonIterate(model, task, mg, data, g, q, predicted, settings, it);
+  putTurnsBack(mg, g, q);
+  return converged;
+}
+
+/// The largest scaled change of the unknowns from the start of the last closeGroup.
+template <typename S, typename VecQ>
+S correctionSize(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, const GroupDataTpl<S>& g,
+                 const Eigen::MatrixBase<VecQ>& q)
+{
+  S c = S(0);
+  for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
+    const int var = mg.unknowns[ui];
+    c = std::max(c, std::abs(toScaled(model, var, g.scale, S(q[var] - g.predicted.coeff(static_cast<Eigen::Index>(ui))))));
+  }
+  return c;
+}
+
+/// J_u with each loop's rows turned from k's frame into the base frame's orientation (in out),
+/// so that J_u at two poses can be compared. Written out: the matrices are a few rows and columns.
+template <typename S>
+void orientedJacobian(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, const DataTpl<S>& data,
+                      const MatrixXTpl<S>& ju, MatrixXTpl<S>& out)
+{
+  for (std::size_t li = 0; li < mg.loops.size(); ++li) {
+    const auto& loop = model.loops[static_cast<std::size_t>(mg.loops[li])];
+    const auto& r = data.oMi[static_cast<std::size_t>(loop.child_link)].matrix();
+    const Eigen::Index row = 6 * static_cast<Eigen::Index>(li);
+    if (loop.child_link == 0) {  // closing into ground: its frame is the base frame
+      out.middleRows(row, 6) = ju.middleRows(row, 6);
+      continue;
+    }
+    for (Eigen::Index c = 0; c < ju.cols(); ++c)
+      for (Eigen::Index block = row; block < row + 6; block += 3)
+        for (Eigen::Index i = 0; i < 3; ++i)
+          out.coeffRef(block + i, c) = r.coeff(i, 0) * ju.coeff(block, c) + r.coeff(i, 1) * ju.coeff(block + 1, c) +
+                                       r.coeff(i, 2) * ju.coeff(block + 2, c);
+  }
+}
+
+/// Sign of the determinant of a square matrix by Gaussian elimination with partial pivoting
+/// (overwrites it): +1, -1, or 0 when singular.
+template <typename S> int determinantSign(MatrixXTpl<S>& m)
+{
+  const Eigen::Index n = m.rows();
+  int sign = 1;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    Eigen::Index p = k;
+    for (Eigen::Index r = k + 1; r < n; ++r)
+      if (std::abs(m.coeff(r, k)) > std::abs(m.coeff(p, k))) p = r;
+    if (!(m.coeff(p, k) != S(0))) return 0;
+    if (p != k) {
+      for (Eigen::Index c = k; c < n; ++c) std::swap(m.coeffRef(p, c), m.coeffRef(k, c));
+      sign = -sign;
+    }
+    if (m.coeff(k, k) < S(0)) sign = -sign;
+    for (Eigen::Index r = k + 1; r < n; ++r) {
+      const S f = m.coeff(r, k) / m.coeff(k, k);
+      for (Eigen::Index c = k + 1; c < n; ++c) m.coeffRef(r, c) -= f * m.coeff(k, c);
+    }
+  }
+  return sign;
+}
+
+/// Whether J_u turned through a singular matrix since the last solution: det(J_last^T J_u) < 0,
+/// both in the base frame's orientation (J_last^T J_last is positive definite, and the
+/// determinant of J_last^T J_u changes sign only where J_u loses rank on the way). With the
+/// driven values still advancing, that is a change point crossed, not a fold. Keeps the oriented
+/// J_u as the next step's J_last.
+template <typename S>
+bool crossedChangePoint(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, const DataTpl<S>& data,
+                        GroupDataTpl<S>& g, bool have_last)
+{
+  if (g.Ju.cols() == 0) return false;
+  orientedJacobian(model, mg, data, g.Ju, g.Ju_oriented);
+  bool crossed = false;
+  if (have_last) {
+    const Eigen::Index rows = g.Ju.rows(), n = g.Ju.cols();
+    const S* last = g.Ju_last.data();
+    const S* now = g.Ju_oriented.data();
+    S* gram = g.gram.data();
+    for (Eigen::Index b = 0; b < n; ++b)
+      for (Eigen::Index a = 0; a < n; ++a) {
+        S acc = S(0);
+        for (Eigen::Index r = 0; r < rows; ++r) acc += last[a * rows + r] * now[b * rows + r];
+        gram[b * n + a] = acc;
+      }
+    crossed = determinantSign(g.gram) < 0;
+  }
+  g.Ju_last.swap(g.Ju_oriented);
+  return crossed;
+}
+
+/// How a group's step ended.
+enum class StepEnd { Closed, LimitPosition, NoConvergence };
+
+/// What a group's step took: Newton corrections (over every piece), substeps, whether it crossed
+/// a change point, and for a step that ended at a limit the fraction of the way reached.
+template <typename S> struct GroupStepTpl {
+  StepEnd end = StepEnd::Closed;
+  int iterations = 0;
+  int substeps = 0;
+  bool change_point = false;
+  S fraction = S(1);
+  S sigma = S(0);       ///< at the solution (or at the last closed point before a failure)
+  S sigma_low = S(1);   ///< the smallest on the way
+  S sigma_before = S(0);  ///< at the last solution, where a warm step starts
+};
+
+/// Keeps the closed solution in q as the group's last one (the predictor's base).
+template <typename S, typename VecQ>
+void keepSolution(const LoopGroupTpl<S>& mg, GroupDataTpl<S>& g, const Eigen::MatrixBase<VecQ>& q, S sigma)
+{
+  for (std::size_t di = 0; di < mg.driven.size(); ++di)
+    g.last_driven.coeffRef(static_cast<Eigen::Index>(di)) = q[mg.driven[di]];
+  for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui)
+    g.last_unknown.coeffRef(static_cast<Eigen::Index>(ui)) = q[mg.unknowns[ui]];
+  g.sigma = sigma;
+}
+
+/// Back to the group's last solution: q's loop entries, the placements, J_u and its
+/// factorization there (which the predictor needs).
+template <typename S, typename VecQ>
+void restoreSolution(const ModelTpl<S>& model, const ActuationTpl<S>& task, const LoopGroupTpl<S>& mg,
+                     DataTpl<S>& data, GroupDataTpl<S>& g, Eigen::MatrixBase<VecQ>& q)
+{
+  for (std::size_t di = 0; di < mg.driven.size(); ++di)
+    q[mg.driven[di]] = g.last_driven.coeff(static_cast<Eigen::Index>(di));
+  for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui)
+    q[mg.unknowns[ui]] = g.last_unknown.coeff(static_cast<Eigen::Index>(ui));
+  evaluateGroup(model, data, q, mg, g);
+  buildGroupJacobian(model, task, mg, data, g);
+  g.qr.compute(g.Ju);
+}
+
+/// The size of group mg's loops at the placed (assembled) pose: per loop, the points of the
+/// joint axes nearest the centroid of the joint origins, and their largest distance from their
+/// own centroid; the largest over the loops. As loopLengthScale does at q = 0, but at the pose
+/// the mechanism is in and from the axes, so that where a joint's frame sits on its axis (DH or
+/// URDF) does not change it. Returns `fallback` for a degenerate loop.
+template <typename S>
+S assembledScale(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, const DataTpl<S>& data, S fallback)
+{
+  S scale = S(0);
+  for (int l : mg.loops) {
+    const auto& loop = model.loops[static_cast<std::size_t>(l)];
+    Vector3Tpl<S> centroid = Vector3Tpl<S>::Zero();
+    for (int ji : loop.joints) {
+      const auto& j = model.joints[static_cast<std::size_t>(ji)];
+      centroid += data.oMi[static_cast<std::size_t>(j.parent)] * j.pre.translation();
+    }
+    centroid /= S(loop.joints.size());
+    Vector3Tpl<S> mean = Vector3Tpl<S>::Zero();
+    S size = S(0);
+    // Two passes: the nearest points, then their spread about their own centroid.
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int ji : loop.joints) {
+        const auto& j = model.joints[static_cast<std::size_t>(ji)];
+        const TransformTpl<S> frame = data.oMi[static_cast<std::size_t>(j.parent)] * j.pre;
+        Vector3Tpl<S> p = frame.translation();
+        if (j.type != JointType::Fixed) {
+          const Vector3Tpl<S> z = frame.linear().col(2);
+          p += z * z.dot(centroid - p);
+        }
+        if (pass == 0)
+          mean += p;
+        else
+          size = std::max(size, (p - mean).norm());
+      }
+      if (pass == 0) mean /= S(loop.joints.size());
+    }
+    scale = std::max(scale, size);
+  }
+  return scale > S(1e-9) * fallback && std::isfinite(scale) ? scale : fallback;
+}
+
+/// A cold step of one group (a new Data, after resetWarmStart or a failure): damped Newton from
+/// the unknown entries of q; once closed, the rows are rescaled by the assembled loops' size
+/// (assembledScale) and the iteration confirms the tolerance at that scale.
+template <typename S, typename VecQ>
+GroupStepTpl<S> assembleGroup(const ModelTpl<S>& model, const ActuationTpl<S>& task,
+                              const LoopGroupTpl<S>& mg, DataTpl<S>& data, GroupDataTpl<S>& g,
+                              Eigen::MatrixBase<VecQ>& q, const SolverSettingsTpl<S>& settings)
+{
+  GroupStepTpl<S> step;
+  g.scale = mg.scale;
+  bool converged = closeGroup(model, task, mg, data, g, q, false, settings, step.iterations);
+  if (converged) {
+    const S assembled = assembledScale(model, mg, data, mg.scale);
+    if (assembled != g.scale) {
+      g.scale = assembled;
+      int more = 0;
+      converged = closeGroup(model, task, mg, data, g, q, false, settings, more);
+      step.iterations += more;
+    }
+  }
+  step.sigma = step.sigma_low = sigmaRatio(g);
+  if (!converged)
+    step.end = StepEnd::NoConvergence;
+  else if (step.sigma < settings.dead_point_tolerance)
+    step.end = StepEnd::LimitPosition;
+  if (step.end == StepEnd::Closed) {
+    keepSolution(mg, g, q, step.sigma);
+    crossedChangePoint(model, mg, data, g, false);
+  }
+  return step;
+}
+
+/// A warm step of one group: continuation from its last solution to the driven values in q.
+/// Each piece is predicted (predictUnknowns) and corrected (closeGroup); a piece is taken when
+/// the corrector converges, sigma stays above the dead-point tolerance and the correction is
+/// small beside the prediction (kMaxCorrectionRatio: no jump to another branch). Otherwise the
+/// piece is halved and tried again from the last solution; a taken piece doubles the next. The
+/// step ends closed at q's driven values, or, when the piece falls below kMinDrivenPiece, at a
+/// limit position (or a failed corrector) between the last solution and them; the Data is then at
+/// the last closed point, the driven entries of q as given.
+template <typename S, typename VecQ>
+GroupStepTpl<S> continueGroup(const ModelTpl<S>& model, const ActuationTpl<S>& task,
+                              const LoopGroupTpl<S>& mg, DataTpl<S>& data, GroupDataTpl<S>& g,
+                              Eigen::MatrixBase<VecQ>& q, const SolverSettingsTpl<S>& settings)
+{
+  GroupStepTpl<S> step;
+  step.sigma_low = step.sigma_before = g.sigma;
+  S span = S(0);  // the step's largest scaled change of a driven value
+  for (std::size_t di = 0; di < mg.driven.size(); ++di) {
+    const auto d = static_cast<Eigen::Index>(di);
+    g.from_driven.coeffRef(d) = g.last_driven.coeff(d);
+    g.to_driven.coeffRef(d) = q[mg.driven[di]];
+    span = std::max(span, std::abs(toScaled(model, mg.driven[di], g.scale, S(g.to_driven.coeff(d) - g.from_driven.coeff(d)))));
+  }
+  const S min_piece = span > S(0) ? S(kMinDrivenPiece) / span : S(1);
+  S done = S(0), piece = S(1);
+  for (;;) {
+    const bool last = piece >= S(1) - done;
+    const S to = last ? S(1) : done + piece;
+    for (std::size_t di = 0; di < mg.driven.size(); ++di) {
+      const auto d = static_cast<Eigen::Index>(di);
+      q[mg.driven[di]] = last ? g.to_driven.coeff(d)
+                              : g.from_driven.coeff(d) + to * (g.to_driven.coeff(d) - g.from_driven.coeff(d));
+    }
+    const S predicted = predictUnknowns(model, mg, g, q);
+    bool taken = false, solved = false;
+    if (predicted <= S(kMaxPredictedChange)) {
+      int it = 0;
+      const bool converged = closeGroup(model, task, mg, data, g, q, predicted > S(0), settings, it);
+      step.iterations += it;
+      solved = true;
+      const S sigma = sigmaRatio(g);
+      if (converged) step.sigma_low = std::min(step.sigma_low, sigma);
+      const S allowed = std::max(S(kMaxCorrectionRatio) * predicted, S(kMinCorrection));
+      taken = converged && sigma >= settings.dead_point_tolerance && correctionSize(model, mg, g, q) <= allowed;
+      if (taken) {
+        step.change_point = crossedChangePoint(model, mg, data, g, true) || step.change_point;
+        keepSolution(mg, g, q, sigma);
+        step.sigma = sigma;
+      }
+    }
+    if (taken) {
+      done = to;
+      if (last) return step;
+      ++step.substeps;
+      piece *= S(2);
+      continue;
+    }
+    if (piece <= min_piece || !(span > S(0))) {
+      step.end = step.sigma_low < S(kLimitSigma) ? StepEnd::LimitPosition : StepEnd::NoConvergence;
+      step.fraction = done;
+      step.sigma = g.sigma;
+      restoreSolution(model, task, mg, data, g, q);
+      for (std::size_t di = 0; di < mg.driven.size(); ++di)
+        q[mg.driven[di]] = g.to_driven.coeff(static_cast<Eigen::Index>(di));
+      return step;
+    }
+    piece /= S(2);
+    if (solved) restoreSolution(model, task, mg, data, g, q);
   }
 }
 
@@ -328,7 +702,7 @@ void solveGroupRates(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, GroupD
 {
   for (std::size_t di = 0; di < mg.driven.size(); ++di) {
     const int var = mg.driven[di];
-    g.xd.coeffRef(static_cast<Eigen::Index>(di)) = toScaled(model, var, mg.scale, S(x[var]));
+    g.xd.coeffRef(static_cast<Eigen::Index>(di)) = toScaled(model, var, g.scale, S(x[var]));
   }
   if (extra)
     g.rhs.noalias() -= g.Jd * g.xd;
@@ -337,7 +711,7 @@ void solveGroupRates(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, GroupD
   qrSolveInPlace(g.qr, g.rhs, g.x);
   for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
     const int var = mg.unknowns[ui];
-    x[var] = fromScaled(model, var, mg.scale, g.x.coeff(static_cast<Eigen::Index>(ui)));
+    x[var] = fromScaled(model, var, g.scale, g.x.coeff(static_cast<Eigen::Index>(ui)));
   }
 }
 
@@ -359,14 +733,20 @@ void checkLoopArguments(const char* function, const ModelTpl<S>& model, const Ac
 /// group's factorization of J_u ready for solveLoopVelocity and solveLoopAcceleration, and
 /// data.closed set when every loop closed. Fills data.loops.
 ///
-/// The start, per group of loops:
-/// - a cold Data (new, after resetWarmStart, or after a failed closure): the unknown entries of q
-///   as given (the estimates);
-/// - a warm Data (its last closure succeeded): the last solution, moved along the solution curve
-///   by a first-order predictor for the change of the driven values; the unknown entries of q are
-///   not read. The first correction then reuses the last factorization (a chord step) when the
-///   predicted residual is small. The tolerance and the reported residual are the same either
-///   way; the iteration count (Newton corrections after the predictor) is smaller.
+/// Per group of loops:
+/// - a cold Data (new, after resetWarmStart, or after a failed closure) starts from the unknown
+///   entries of q as given (the estimates): damped Newton (a line search on the scaled residual),
+///   then the rows are rescaled by the size of the assembled loops;
+/// - a warm Data (its last closure succeeded) continues from the last solution to the new driven
+///   values (detail::continueGroup): a first-order predictor along the solution curve, the damped
+///   Newton corrector (its first correction on the last factorization when the predicted residual
+///   is small), and the step divided into substeps where a piece would move the unknowns too far,
+///   fails to converge, or converges away from its prediction (another assembly branch). The
+///   unknown entries of q are not read. A limit position between the last solution and the new
+///   driven values ends the step with status DeadPoint and `between_steps` set: the group's
+///   last_driven then holds the driven values of the last closed point before it.
+/// Revolute unknowns beyond 8 turns are iterated with their whole turns taken off and returned
+/// continuous from their start.
 template <typename S, typename VecQ>
 [[nodiscard]] LoopClosureResultTpl<S> solveLoopClosure(const ModelTpl<S>& model,
                                                        const ActuationTpl<S>& task, DataTpl<S>& data,
@@ -381,41 +761,32 @@ template <typename S, typename VecQ>
   for (int gi = 0; gi < static_cast<int>(task.groups.size()); ++gi) {
     const LoopGroupTpl<S>& mg = task.groups[static_cast<std::size_t>(gi)];
     GroupDataTpl<S>& g = data.groups[static_cast<std::size_t>(gi)];
-    const bool predicted = g.warm && detail::predictUnknowns(model, mg, g, q);
-    int it = 0;
-    const bool converged = detail::closeGroup(model, task, mg, data, g, q, predicted, settings, it);
-    const S sigma = detail::sigmaRatio(g);
+    const bool warm = g.warm;
+    const detail::GroupStepTpl<S> step = warm ? detail::continueGroup(model, task, mg, data, g, q, settings)
+                                              : detail::assembleGroup(model, task, mg, data, g, q, settings);
     for (int l : mg.loops) {
-      data.loops[static_cast<std::size_t>(l)].iterations = it;
-      data.loops[static_cast<std::size_t>(l)].sigma_min = sigma;
+      auto& report = data.loops[static_cast<std::size_t>(l)];
+      report.iterations = step.iterations;
+      report.sigma_min = step.sigma;
+      report.substeps = step.substeps;
+      report.change_point = step.change_point;
     }
-    g.warm = converged && sigma >= settings.dead_point_tolerance;
-    if (g.warm) {
-      for (std::size_t di = 0; di < mg.driven.size(); ++di)
-        g.last_driven.coeffRef(static_cast<Eigen::Index>(di)) = q[mg.driven[di]];
-      for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui)
-        g.last_unknown.coeffRef(static_cast<Eigen::Index>(ui)) = q[mg.unknowns[ui]];
+    g.warm = step.end == detail::StepEnd::Closed;
+    if (result.status == SolveStatus::Ok && step.end != detail::StepEnd::Closed) {
+      result.status = step.end == detail::StepEnd::LimitPosition ? SolveStatus::DeadPoint : SolveStatus::NoConvergence;
+      result.group = gi;
+      result.loop = mg.loops.front();
+      result.iterations = step.iterations;
+      result.residual = data.loops[static_cast<std::size_t>(mg.loops.front())].residual;
+      for (int l : mg.loops)
+        result.residual = std::max(result.residual, data.loops[static_cast<std::size_t>(l)].residual);
+      result.sigma_min = step.sigma;
+      result.between_steps = warm;
+      result.fraction = step.fraction;
+      result.sigma_before = step.sigma_before;
     }
-    if (result.status == SolveStatus::Ok) {
-      // A rank loss is a dead point whether or not Newton reached the tolerance: at an exact fold
-      // it converges only linearly.
-      SolveStatus st = SolveStatus::Ok;
-      if (sigma < settings.dead_point_tolerance)
-        st = SolveStatus::DeadPoint;
-      else if (!converged)
-        st = SolveStatus::NoConvergence;
-      if (st != SolveStatus::Ok) {
-        result.status = st;
-        result.group = gi;
-        result.loop = mg.loops.front();
-        result.iterations = it;
-        result.residual = data.loops[static_cast<std::size_t>(mg.loops.front())].residual;
-        for (int l : mg.loops)
-          result.residual = std::max(result.residual, data.loops[static_cast<std::size_t>(l)].residual);
-        result.sigma_min = sigma;
-      }
-    }
-    result.iterations = std::max(result.iterations, it);
+    result.iterations = std::max(result.iterations, step.iterations);
+    result.substeps += step.substeps;
   }
   // The rest of the tree (the open chains beyond the loops), at the closed q.
   if (task.place_all_after_closure) {
@@ -429,8 +800,8 @@ template <typename S, typename VecQ>
 
 /// Makes the next solveLoopClosure start from the unknown entries of q (new estimates, or a jump
 /// to another configuration) instead of continuing from the last solution. Nothing of the steps
-/// before is kept (the dead-point measure's start vectors included): the next step gives the
-/// numbers a new Data gives.
+/// before is kept (the dead-point measure's start vectors and the assembled length scale
+/// included): the next step gives the numbers a new Data gives.
 template <typename S> void resetWarmStart(DataTpl<S>& data)
 {
   for (auto& g : data.groups) {
@@ -477,7 +848,8 @@ void solveLoopAcceleration(const ModelTpl<S>& model, const ActuationTpl<S>& task
              qd[var];
       }
       Vector6Tpl<S> bk = spatial::adjoint<S>(k_T_0, b);
-      bk.template head<3>() /= mg.scale;
+      bk.template head<3>() /= g.scale;
+      detail::shiftToCutPoint(bk, Vector3Tpl<S>(loop.cut_point / g.scale));
       g.rhs.template segment<6>(6 * static_cast<Eigen::Index>(li)) = -bk;
     }
     detail::solveGroupRates(model, mg, g, qdd, true);

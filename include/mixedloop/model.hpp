@@ -126,12 +126,16 @@ template <typename S> struct LoopTpl {
   /// reads (with the cut joint).
   std::vector<int> placed_tree_joints;
   S length_scale = S(1);  ///< characteristic length: rows and prismatic columns are scaled by it
+  /// The cut joint's origin in the child link's frame: the point of the closing link whose
+  /// velocity the loop Jacobian's translation rows are (so that they do not depend on where the
+  /// link frame is drawn).
+  Vector3Tpl<S> cut_point = Vector3Tpl<S>::Zero();
 
   template <typename T> LoopTpl<T> cast() const
   {
     return {name,      cut_joint, parent_link,    child_link,         ancestor,
             joints,    signs,     variables,      variable_signs,     placed_tree_joints,
-            T(length_scale)};
+            T(length_scale), cut_point.template cast<T>()};
   }
 };
 

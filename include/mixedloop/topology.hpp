@@ -184,6 +184,7 @@ template <typename S> void buildLoops(ModelTpl<S>& m)
       return tree_position[static_cast<std::size_t>(a)] < tree_position[static_cast<std::size_t>(b)];
     });
     loop.length_scale = loopLengthScale(m, loop, origins);
+    loop.cut_point = cj.post.inverse().translation();
     const int l = static_cast<int>(m.loops.size());
     cj.loop = l;
     for (std::size_t i = 0; i < loop.joints.size(); ++i)

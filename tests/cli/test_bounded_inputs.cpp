@@ -255,21 +255,27 @@ TEST_CASE("solver settings have bounds, in a file and in a RunConfig built by ha
   CHECK(runInMemory(c).outcome.ok());
 }
 
-TEST_CASE("no closure is accepted above the residual bound: a huge estimate stops on step 1")
+TEST_CASE("a huge angle estimate closes: revolute unknowns are iterated wrapped")
 {
+  // 1e12 degrees: its spacing in double is 1.2e-4 degrees, so Newton on the angle itself could not
+  // close below 1e-9 (the closure once stagnated at 8e-7, and the run refused it). The closure
+  // takes the whole turns off, iterates, and puts them back: every step closes (below
+  // 1e-9 of the loop's size here; to the tolerance in test_continuation's million steps), and the
+  // joints table continues from the estimate's turns.
   json j = fourBar();
-  j["motion"]["estimates"]["j2"] = 1e12;  // degrees: the stagnation rule would accept 8e-7
+  j["motion"]["estimates"]["j2"] = 1e12;
   const RunConfig c = parseRunConfig(j.dump(), "huge.json", kSource + "/data/examples");
   const RunArrays a = runInMemory(c);
-  CHECK_FALSE(a.outcome.ok());
-  CHECK(a.outcome.failure.status == SolveStatus::NoConvergence);
-  CHECK(a.outcome.failed_step == 1);
-  CHECK(a.outcome.failure.residual / c.model.loops[0].length_scale > 1e-9);
-  CHECK(has(a.outcome.message, "step 1: loop 'j4': no convergence: closed only to a scaled residual of"));
-  CHECK(has(a.outcome.message, "above the bound 1e-09"));
-  // A modest estimate still closes: the bound is far above what a normal closure leaves.
-  j["motion"]["estimates"]["j2"] = 160 + 360 * 10;
-  CHECK(runInMemory(parseRunConfig(j.dump(), "ten_turns.json", kSource + "/data/examples")).outcome.ok());
+  REQUIRE(a.outcome.ok());
+  const TableArray& solver = a.table(Table::Solver);
+  for (int step = 0; step < solver.steps; ++step)
+    CHECK(solver.at(step, 0, kSolverResidual) / c.model.loops[0].length_scale <= 1e-9);
+  const TableArray& joints = a.table(Table::Joints);
+  int j2 = -1;
+  for (int r = 0; r < joints.layout.rows(); ++r)
+    if (joints.layout.labels[static_cast<std::size_t>(r) * joints.layout.label_columns.size()] == "j2") j2 = r;
+  REQUIRE(j2 >= 0);
+  CHECK(std::abs(joints.at(0, j2, 0) - 1e12) < 360);
 }
 
 TEST_CASE("a 1e5-deep nesting fails at once, in bounded memory")

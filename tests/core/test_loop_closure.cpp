@@ -541,34 +541,3 @@ TEST_CASE("loop velocities and accelerations agree with central differences of t
   CHECK(ratios > 20);
   MIXEDLOOP_CHECK_MAX(worst, tol);
 }
-
-TEST_CASE("large unwrapped angles close at the resolution of q", "[loop_closure][stagnation]")
-{
-  // Angles are never wrapped: data/examples/four_bar.json turns its crank 5 degrees a step, and
-  // past about 9e4 steps (angles near 8e3 rad) eps * |q| comes close to the absolute tolerance:
-  // some steps can only reach their rounding floor, a few 1e-12. Newton stagnates there, and
-  // that is closed (without the stagnation test the run stopped at step 93,909 with "no
-  // convergence", residual 3.4e-12). Every step must close, to 1e-9 of the loop's size.
-  RunConfig c = loadRunConfig(std::string(MIXEDLOOP_SOURCE_DIR) + "/data/examples/four_bar.json");
-  const Model& m = c.model;
-  Data data(m, c.actuation);
-  VectorX q = c.q_start, qd = VectorX::Zero(m.nv()), qdd = qd;
-  const int steps = 120000;
-  int stagnated = 0, failed = 0;
-  double worst = 0;
-  for (int step = 1; step <= steps; ++step) {
-    setDrivenState(c.motion, step, q, qd, qdd);
-    const LoopClosureResult r = analyzeKinematics(m, c.actuation, data, q, qd, qdd, c.solver);
-    if (!r) {
-      ++failed;
-      break;
-    }
-    const double res = data.loops[0].residual / m.loops[0].length_scale;
-    worst = std::max(worst, res);
-    if (res > c.solver.tolerance) ++stagnated;
-  }
-  WARN(stagnated << " of " << steps << " steps closed at the resolution of q, above the tolerance; "
-                 << "largest residual / L " << worst);
-  CHECK(failed == 0);
-  CHECK(worst < 1e-9);
-}
