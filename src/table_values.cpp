@@ -19,6 +19,7 @@ TableLayout makeLayout(Table t, std::vector<std::string> labels, std::vector<std
   l.label_columns = std::move(labels);
   l.number_columns = std::move(numbers);
   l.integer_columns.assign(l.number_columns.size(), false);
+  l.codes.assign(l.number_columns.size(), {});
   return l;
 }
 
@@ -93,13 +94,18 @@ TableValues::TableValues(const Model& model, const std::vector<Point>& points, c
 
   TableLayout& solver = layouts_[static_cast<std::size_t>(Table::Solver)];
   solver = makeLayout(Table::Solver, {"loop"},
-                      {"iterations", "residual", "sigma_min", "wrench_imbalance", "power_residual"});
-  solver.integer_columns[0] = true;
+                      {"iterations", "residual", "sigma_min", "wrench_imbalance", "power_residual",
+                       "substeps", "note"});
+  solver.integer_columns[kSolverIterations] = true;
+  solver.integer_columns[kSolverSubsteps] = true;
+  solver.integer_columns[kSolverNote] = true;
+  solver.codes[kSolverNote] = {"", "change point"};
   for (const auto& l : model.loops) addRow(solver, {l.name});
   if (model.loops.empty()) {
     // No loop: the step's dynamics checks still get a row, with the loop fields empty.
     addRow(solver, {""});
-    solver.present[0] = solver.present[1] = solver.present[2] = false;
+    for (int c : {kSolverIterations, kSolverResidual, kSolverSigmaMin, kSolverSubsteps, kSolverNote})
+      solver.present[static_cast<std::size_t>(c)] = false;
   }
 }
 
@@ -273,6 +279,8 @@ void TableValues::fillSolver(const Data& data, const DynamicsReport& dynamics, d
     *out++ = r.sigma_min;
     *out++ = dynamics.wrench_imbalance;
     *out++ = dynamics.power_residual;
+    *out++ = r.substeps;
+    *out++ = r.change_point ? kNoteChangePoint : kNoteNone;
   }
   if (model_.loops.empty()) {
     *out++ = kNaN;
@@ -280,6 +288,8 @@ void TableValues::fillSolver(const Data& data, const DynamicsReport& dynamics, d
     *out++ = kNaN;
     *out++ = dynamics.wrench_imbalance;
     *out++ = dynamics.power_residual;
+    *out++ = kNaN;
+    *out++ = kNaN;
   }
 }
 

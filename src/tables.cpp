@@ -100,7 +100,7 @@ const char* StepTables::header(Table t, bool cylindrical)
       return cylindrical ? "step,joint,fx,fy,fz,mx,my,mz,effort,effort_s\n"
                          : "step,joint,fx,fy,fz,mx,my,mz,effort\n";
     case Table::Solver:
-      return "step,loop,iterations,residual,sigma_min,wrench_imbalance,power_residual\n";
+      return "step,loop,iterations,residual,sigma_min,wrench_imbalance,power_residual,substeps,note\n";
     case Table::Count: break;
   }
   return "";
@@ -437,7 +437,10 @@ void StepTables::format(std::size_t t, const double* x)
     for (int c = 0; c < l.columns(); ++c, ++i) {
       if (c > 0) b.put(',');
       if (!l.present[i]) continue;
-      if (l.integer_columns[static_cast<std::size_t>(c)])
+      const auto& codes = l.codes[static_cast<std::size_t>(c)];
+      if (!codes.empty())
+        b.put(codes[static_cast<std::size_t>(x[i])]);
+      else if (l.integer_columns[static_cast<std::size_t>(c)])
         b.putInt(static_cast<long long>(x[i]));
       else
         b.putNumber(x[i]);

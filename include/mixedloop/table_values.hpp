@@ -23,6 +23,9 @@ struct TableLayout {
   std::vector<std::string> labels;          ///< rows() x label_columns, row-major, unquoted
   std::vector<std::string> number_columns;  ///< e.g. {"q", "qd", "qdd"}
   std::vector<bool> integer_columns;        ///< per number column: written as an integer
+  /// Per number column: empty, or the texts its integer values stand for (value i is codes[i]),
+  /// which the CSV writes instead of the number (solver.csv's `note`).
+  std::vector<std::vector<std::string>> codes;
   /// rows() x columns(), row-major: false where the CSV field is empty (the value is then NaN:
   /// the effort of a fixed joint, the loop fields of a model without loops).
   std::vector<bool> present;
@@ -36,7 +39,17 @@ struct TableLayout {
 std::pair<int, int> effortCell(const Model& model, int variable);
 
 /// The solver table's number columns, in order.
-enum SolverColumn { kSolverIterations, kSolverResidual, kSolverSigmaMin, kSolverWrenchImbalance, kSolverPowerResidual };
+enum SolverColumn {
+  kSolverIterations,
+  kSolverResidual,
+  kSolverSigmaMin,
+  kSolverWrenchImbalance,
+  kSolverPowerResidual,
+  kSolverSubsteps,  ///< continuation substeps the step took (LoopReport::substeps)
+  kSolverNote,      ///< a code of the layout's codes: kNoteNone, kNoteChangePoint
+};
+/// The codes of solver.csv's `note` column.
+enum SolverNote { kNoteNone = 0, kNoteChangePoint = 1 };
 
 /// The numbers of every table for one step, as TableValues::fillStep writes them: numbers[t] holds
 /// layout(t).size() values, row-major.

@@ -33,6 +33,8 @@ class Table:
     every: int = 1
     start_time: float = 0.0
     time_step: float = 0.0  # a run on a trajectory: the tables' time column (0: none)
+    # Per number column: [] or the texts its integer values stand for (the solver table's note).
+    codes: List[List[str]] = field(default_factory=list)
 
     @property
     def steps(self) -> np.ndarray:
@@ -87,7 +89,11 @@ class Table:
             data[name] = np.tile(np.array([lab[i] for lab in self.labels], dtype=object), variants * steps)
         flat = v.reshape(n, cols)
         for c, name in enumerate(self.columns):
-            if self.integer_columns[c]:
+            if self.codes and self.codes[c]:
+                missing = np.isnan(flat[:, c])
+                texts = np.array(self.codes[c] + [None], dtype=object)
+                data[name] = texts[np.where(missing, len(self.codes[c]), flat[:, c]).astype(np.int64)]
+            elif self.integer_columns[c]:
                 missing = np.isnan(flat[:, c])
                 data[name] = pd.arrays.IntegerArray(np.where(missing, 0, flat[:, c]).astype(np.int64), missing)
             else:
@@ -107,7 +113,7 @@ def table_from_core(array, shape_prefix: Sequence[int], copy: bool) -> Table:
     values = values.reshape(tuple(shape_prefix) + (layout.rows, layout.columns))
     return Table(layout.name, list(layout.label_columns), labels, list(layout.number_columns),
                  list(layout.integer_columns), np.array(layout.present), values, array.every,
-                 array.start_time, array.time_step)
+                 array.start_time, array.time_step, [list(c) for c in layout.codes])
 
 
 @dataclass
@@ -208,7 +214,8 @@ def concatenate_sweeps(parts: Sequence[SweepResult]) -> SweepResult:
     tables = {}
     for name, t in first.tables.items():
         values = np.concatenate([p.tables[name].values for p in parts], axis=0)
-        tables[name] = Table(t.name, t.label_columns, t.labels, t.columns, t.integer_columns, t.present, values)
+        tables[name] = Table(t.name, t.label_columns, t.labels, t.columns, t.integer_columns, t.present, values,
+                             codes=t.codes)
     return SweepResult(list(first.parameter_paths),
                        np.concatenate([p.parameter_values for p in parts], axis=0),
                        [o for p in parts for o in p.outcomes], first.steps, tables)

@@ -279,6 +279,14 @@ NB_MODULE(_core, m)
       .def_ro("sigma_min", &LoopClosureResult::sigma_min,
               "The failed group's sigma_min / sigma_max of the scaled loop Jacobian J_u; 0 when every "
               "loop closed (Data.loop_reports holds each loop's).")
+      .def_ro("substeps", &LoopClosureResult::substeps, "Continuation substeps over every group.")
+      .def_ro("between_steps", &LoopClosureResult::between_steps,
+              "A failure of a continued step, between the last solution and this step's driven values "
+              "(a limit position when status is DEAD_POINT).")
+      .def_ro("fraction", &LoopClosureResult::fraction,
+              "How far from the last solution toward this step's driven values the failed step came.")
+      .def_ro("sigma_before", &LoopClosureResult::sigma_before,
+              "sigma_min / sigma_max at the last solution, where the failed step started.")
       .def("__bool__", [](const LoopClosureResult& r) { return static_cast<bool>(r); }, "True if every loop closed.")
       .def("__repr__", [](const LoopClosureResult& r) {
         return std::string("LoopClosureResult(status=") + toString(r.status) + ", iterations=" +
@@ -756,6 +764,9 @@ NB_MODULE(_core, m)
       .def_ro("labels", &TableLayout::labels, "rows x label_columns labels, row-major (flat).")
       .def_ro("number_columns", &TableLayout::number_columns, "Number columns, e.g. ['q', 'qd', 'qdd'].")
       .def_ro("integer_columns", &TableLayout::integer_columns, "Per number column: written as an integer.")
+      .def_ro("codes", &TableLayout::codes,
+              "Per number column: [] or the texts its integer values stand for (value i is codes[i]; the "
+              "solver table's 'note').")
       .def_prop_ro(
           "present",
           [](const TableLayout& l) {

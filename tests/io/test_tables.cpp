@@ -166,7 +166,7 @@ TEST_CASE("tables: headers, one row per step and entity, angles in units.angle")
   CHECK(links.rows.size() == static_cast<std::size_t>(c.steps * (c.model.nlinks() - 1)));  // not ground
   for (const auto& row : links.rows) CHECK(row.at("link") != "ground");
   const auto solver = readCsv(dir + "/solver.csv");
-  CHECK(solver.header == std::vector<std::string>{"step", "loop", "iterations", "residual", "sigma_min", "wrench_imbalance", "power_residual"});
+  CHECK(solver.header == std::vector<std::string>{"step", "loop", "iterations", "residual", "sigma_min", "wrench_imbalance", "power_residual", "substeps", "note"});
   REQUIRE(solver.rows.size() == static_cast<std::size_t>(c.steps));
   for (const auto& row : solver.rows) {
     CHECK(row.at("loop") == "j4");
