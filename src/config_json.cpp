@@ -700,7 +700,7 @@ void readOutput(const Reader& r, const json& doc, RunConfig& cfg)
 {
   const json* o = r.find(doc, "output");
   if (!o) return;
-  r.checkKeys(*o, "output", {"directory", "frame", "tables", "every"});
+  r.checkKeys(*o, "output", {"directory", "frame", "tables", "every", "format"});
   cfg.output_directory = r.string(*o, "directory", "output", "out");
   if (cfg.output_directory.empty()) r.fail("output.directory", "directory is empty");
   r.printable(cfg.output_directory, "output.directory", "path");
@@ -711,6 +711,13 @@ void readOutput(const Reader& r, const json& doc, RunConfig& cfg)
     cfg.output_frame = OutputFrame::Link;
   else
     r.fail("output.frame", "unknown frame '" + frame + "' (expected \"base\" or \"link\")");
+  const std::string format = r.string(*o, "format", "output", "csv");
+  if (format == "csv")
+    cfg.output_format = OutputFormat::Csv;
+  else if (format == "npy")
+    cfg.output_format = OutputFormat::Npy;
+  else
+    r.fail("output.format", "unknown format '" + format + "' (expected \"csv\" or \"npy\")");
   if (const json* tables = r.find(*o, "tables")) {
     r.expectArray(*tables, "output.tables");
     if (tables->empty()) r.fail("output.tables", "no table named (leave the key out to write all)");

@@ -357,6 +357,8 @@ void checkRunConfig(const RunConfig& config)
       throw std::invalid_argument("RunConfig::trajectory: expected one polynomial per entry of RunConfig::motion, in "
                                   "its order, each covering steps 1 to RunConfig::steps");
   }
+  if (config.output_format != OutputFormat::Csv && config.output_format != OutputFormat::Npy)
+    throw std::invalid_argument("RunConfig::output_format: not a format");
   if (config.output_every < 1)
     throw std::invalid_argument("RunConfig::output_every: expected at least 1, got " + std::to_string(config.output_every));
   for (std::size_t i = 0; i < config.output_tables.size(); ++i)
@@ -462,14 +464,15 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
 
 namespace {
 
-/// The CSV tables as a sink.
-class CsvSink : public detail::StepSink {
+/// The table files (CSV or .npy) as a sink.
+class FileSink : public detail::StepSink {
  public:
-  CsvSink(const RunConfig& c, const std::string& dir)
+  FileSink(const RunConfig& c, const std::string& dir)
       : config_(c), tables_(c.model, c.points, c.units, c.output_frame), dir_(dir)
   {
     tables_.setSource(c.path);
     tables_.select(c.output_tables, c.output_every);
+    tables_.setFormat(c.output_format);
     if (c.trajectory.active()) tables_.setTime(c.trajectory.start_time, c.trajectory.time_step);
   }
   const TableValues& values() const override { return tables_.values(); }
@@ -551,7 +554,7 @@ RunOutcome runAnalysis(const RunConfig& config, const std::string& output_direct
   Data data(config.model, config.actuation);
   const int nv = config.model.nv();
   VectorX q(nv), qd(nv), qdd(nv);
-  CsvSink sink(config, output_directory);
+  FileSink sink(config, output_directory);
   const RunOutcome outcome = detail::runSteps(detail::RunParts(config), data, q, qd, qdd, sink, stop, steps_done);
   sink.end(outcome);
   return outcome;

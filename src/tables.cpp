@@ -1,9 +1,10 @@
-// The CSV step tables (DESIGN.md section 4).
+// The step tables (DESIGN.md section 4): CSV, or NumPy .npy arrays described in run.json.
 
 #include <mixedloop/errors.hpp>
 #include <mixedloop/tables.hpp>
 #include <mixedloop/version.hpp>
 
+#include "npy_format.hpp"
 #include "output_files.hpp"
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <limits>
 #include <stdexcept>
 
 #include <unistd.h>
@@ -77,14 +79,15 @@ void StepTables::Buffer::putInt(long long x)
   size_ = static_cast<std::size_t>(std::to_chars(first, first + max_chars, x).ptr - data_.data());
 }
 
-const char* StepTables::fileName(Table t)
+const char* StepTables::fileName(Table t, OutputFormat format)
 {
+  const bool npy = format == OutputFormat::Npy;
   switch (t) {
-    case Table::Joints: return "joints.csv";
-    case Table::Points: return "points.csv";
-    case Table::Links: return "links.csv";
-    case Table::Reactions: return "reactions.csv";
-    case Table::Solver: return "solver.csv";
+    case Table::Joints: return npy ? "joints.npy" : "joints.csv";
+    case Table::Points: return npy ? "points.npy" : "points.csv";
+    case Table::Links: return npy ? "links.npy" : "links.csv";
+    case Table::Reactions: return npy ? "reactions.npy" : "reactions.csv";
+    case Table::Solver: return npy ? "solver.npy" : "solver.csv";
     case Table::Count: break;
   }
   return "?";
@@ -115,9 +118,11 @@ StepTables::StepTables(const Model& model, const std::vector<Point>& points, con
       temporaries_(kTableCount),
       committed_bytes_(kTableCount, 0)
 {
+  units_ = units;
   written_.fill(true);
   for (std::size_t t = 0; t < kTableCount; ++t) {
     const TableLayout& l = values_.layout(static_cast<Table>(t));
+    all_present_[t] = std::find(l.present.begin(), l.present.end(), false) == l.present.end();
     // Room for one step: the step (and time), the labels, and at most 32 characters per number.
     std::size_t step_bytes = 0;
     for (int r = 0; r < l.rows(); ++r) {
@@ -161,26 +166,45 @@ void StepTables::setTime(double start, double time_step)
   time_step_ = time_step;
 }
 
+void StepTables::setFormat(OutputFormat format)
+{
+  if (open_) throw std::logic_error("StepTables::setFormat: the tables are open");
+  if (format != OutputFormat::Csv && format != OutputFormat::Npy)
+    throw std::invalid_argument("StepTables::setFormat: not a format");
+  format_ = format;
+}
+
+std::string StepTables::fileHeader(std::size_t t, long long rows) const
+{
+  const TableLayout& l = values_.layout(static_cast<Table>(t));
+  if (format_ == OutputFormat::Npy)
+    return detail::npyHeader(rows, (time_step_ > 0 ? 2 : 1) + static_cast<long long>(l.columns()));
+  std::string h = time_step_ > 0 ? "step,time" : "step";
+  for (const auto& c : l.label_columns) h += "," + c;
+  for (const auto& c : l.number_columns) h += "," + c;
+  return h + "\n";
+}
+
 void StepTables::open(const std::string& directory)
 {
   if (open_) stop(last_step_ + 1, "the tables were opened again");
+  // This run's names (the manifest last), then the other format's, whose temporaries go too.
   std::vector<std::string> names;
-  for (std::size_t t = 0; t < kTableCount; ++t) names.push_back(fileName(static_cast<Table>(t)));
+  for (std::size_t t = 0; t < kTableCount; ++t) names.push_back(fileName(static_cast<Table>(t), format_));
   names.push_back(manifestName());
+  std::vector<std::string> every_name = names;
+  for (std::size_t t = 0; t < kTableCount; ++t)
+    every_name.push_back(fileName(static_cast<Table>(t), format_ == OutputFormat::Npy ? OutputFormat::Csv : OutputFormat::Npy));
   dir_ = std::make_unique<detail::OutputDirectory>(directory);  // InputError if it cannot be made
   try {
     dir_->lock();
-    dir_->removeTemporaries(names, true);  // under the lock, any is a killed run's
+    dir_->removeTemporaries(every_name, true);  // under the lock, any is a killed run's
     for (std::size_t t = 0; t < names.size(); ++t)
       if (t >= kTableCount || written_[t]) dir_->checkReplaceable(names[t]);
     for (std::size_t t = 0; t < kTableCount; ++t) {
       if (!written_[t]) continue;
       fds_[t] = dir_->createTemporary(names[t], temporaries_[t]);
-      const TableLayout& l = values_.layout(static_cast<Table>(t));
-      std::string h = time_step_ > 0 ? "step,time" : "step";
-      for (const auto& c : l.label_columns) h += "," + c;
-      for (const auto& c : l.number_columns) h += "," + c;
-      h += "\n";
+      const std::string h = fileHeader(t, 0);
       if (const int e = detail::writeAll(fds_[t], h.data(), h.size()))
         detail::throwOutputError(dir_->pathOf(names[t]), "cannot write", e);
       committed_bytes_[t] = static_cast<long long>(h.size());
@@ -219,8 +243,13 @@ void StepTables::writeStep(int step, const StepValues& numbers)
     step_prefix_size_ = static_cast<std::size_t>(end - step_prefix_);
     step_prefix_[step_prefix_size_++] = ',';
   }
-  for (std::size_t t = 0; t < kTableCount; ++t)
-    if (written_[t]) format(t, numbers.numbers[t].data());
+  if (format_ == OutputFormat::Npy) {
+    for (std::size_t t = 0; t < kTableCount; ++t)
+      if (written_[t]) formatNpy(t, numbers.numbers[t].data(), step);
+  } else {
+    for (std::size_t t = 0; t < kTableCount; ++t)
+      if (written_[t]) format(t, numbers.numbers[t].data());
+  }
   // The step is complete: the buffers hold whole steps only. Once one of them holds a block, all
   // go to their files, so that every file ends on the same step; a failed step or an exception
   // leaves the steps before it and nothing half.
@@ -254,7 +283,7 @@ void StepTables::flushAll(int step)
 
 void StepTables::fail(std::size_t t, int error, int step)
 {
-  const std::string table = dir_->pathOf(fileName(static_cast<Table>(t)));
+  const std::string table = dir_->pathOf(fileName(static_cast<Table>(t), format_));
   const std::string manifest = dir_->pathOf(manifestName());
   const std::string what = table + ": cannot write: " + std::strerror(error);
   // Back to the last step every file holds: what a failed write left of a block goes, and so do
@@ -264,7 +293,7 @@ void StepTables::fail(std::size_t t, int error, int step)
   for (std::size_t u = 0; u < kTableCount; ++u) {
     if (!written_[u] || ::ftruncate(fds_[u], static_cast<off_t>(committed_bytes_[u])) == 0) continue;
     const int e = errno;
-    const std::string name = dir_->pathOf(fileName(static_cast<Table>(u)));
+    const std::string name = dir_->pathOf(fileName(static_cast<Table>(u), format_));
     discard();
     dir_.reset();
     open_ = false;
@@ -322,6 +351,7 @@ std::string StepTables::finish(bool complete, int stopped_step, const std::strin
   m += "  \"steps_complete\": " + std::to_string(steps_committed_) + ",\n";
   m += "  \"every\": " + std::to_string(every_) + ",\n";
   m += "  \"last_step\": " + std::to_string(last_committed_step_) + ",\n";
+  m += std::string("  \"format\": ") + (format_ == OutputFormat::Npy ? "\"npy\"" : "\"csv\"") + ",\n";
   m += "  \"stopped_at_step\": " + (complete ? std::string("null") : std::to_string(stopped_step)) + ",\n";
   m += "  \"why\": " + (complete ? std::string("null") : jsonString(why)) + ",\n";
   if (!source_.empty()) m += "  \"config\": " + jsonString(source_) + ",\n";
@@ -329,8 +359,9 @@ std::string StepTables::finish(bool complete, int stopped_step, const std::strin
   bool first_table = true;
   for (std::size_t t = 0; t < kTableCount; ++t) {
     if (!written_[t]) continue;
-    m += std::string(first_table ? "\n" : ",\n") + "    {\"file\": " + jsonString(fileName(static_cast<Table>(t))) +
-         ", \"bytes\": " + std::to_string(committed_bytes_[t]) + "}";
+    m += std::string(first_table ? "\n" : ",\n") + "    {\"file\": " + jsonString(fileName(static_cast<Table>(t), format_)) +
+         ", \"bytes\": " + std::to_string(committed_bytes_[t]) +
+         (format_ == OutputFormat::Npy ? npyDescription(t) : std::string()) + "}";
     first_table = false;
   }
   m += "\n  ]\n}\n";
@@ -349,10 +380,19 @@ std::string StepTables::finish(bool complete, int stopped_step, const std::strin
   }
   if (!manifest_ready && !manifest_temporary.empty()) dir_->remove(manifest_temporary);
   bool all_tables = true;
+
   for (std::size_t t = 0; t < kTableCount; ++t) {
     if (fds_[t] < 0) continue;
+    if (format_ == OutputFormat::Npy) {
+      // The shape, now that the rows are known: the committed steps' (a stopped run's included).
+      const std::string h = fileHeader(t, steps_committed_ * values_.layout(static_cast<Table>(t)).rows());
+      if (::pwrite(fds_[t], h.data(), h.size(), 0) != static_cast<ssize_t>(h.size())) {
+        problem(dir_->pathOf(fileName(static_cast<Table>(t), format_)) + ": cannot write its header", errno ? errno : EIO);
+        all_tables = false;
+      }
+    }
     if (::close(fds_[t]) != 0) {
-      problem(dir_->pathOf(fileName(static_cast<Table>(t))) + ": cannot write", errno);
+      problem(dir_->pathOf(fileName(static_cast<Table>(t), format_)) + ": cannot write", errno);
       all_tables = false;
     }
     fds_[t] = -1;
@@ -362,12 +402,15 @@ std::string StepTables::finish(bool complete, int stopped_step, const std::strin
   const int removed = dir_->remove(manifestName());
   if (removed != 0 && removed != ENOENT) problem(dir_->pathOf(manifestName()) + ": cannot replace", removed);
   for (std::size_t t = 0; t < kTableCount; ++t) {
-    const std::string name = fileName(static_cast<Table>(t));
-    if (!written_[t]) {  // an earlier run's table that this one does not write
-      const int e = dir_->remove(name);
-      if (e != 0 && e != ENOENT) problem(dir_->pathOf(name) + ": cannot remove the earlier run's table", e);
-      continue;
+    const std::string name = fileName(static_cast<Table>(t), format_);
+    // An earlier run's tables that this one does not write (in either format) go.
+    const char* other = fileName(static_cast<Table>(t), format_ == OutputFormat::Npy ? OutputFormat::Csv : OutputFormat::Npy);
+    for (const std::string& old : {written_[t] ? std::string() : name, std::string(other)}) {
+      if (old.empty()) continue;
+      const int e = dir_->remove(old);
+      if (e != 0 && e != ENOENT) problem(dir_->pathOf(old) + ": cannot remove the earlier run's table", e);
     }
+    if (!written_[t]) continue;
     if (const int e = dir_->renameInto(temporaries_[t], name)) {
       problem(dir_->pathOf(name) + ": cannot put " + temporaries_[t] + " in its place", e);
       dir_->remove(temporaries_[t]);
@@ -444,6 +487,94 @@ void StepTables::format(std::size_t t, const double* x)
     }
     b.put('\n');
   }
+}
+
+}  // namespace mixedloop
+
+namespace mixedloop {
+
+void StepTables::formatNpy(std::size_t t, const double* x, double step)
+{
+  static_assert(std::numeric_limits<double>::is_iec559, "npy '<f8': IEEE 754 doubles");
+#if defined(__BYTE_ORDER__) && defined(__ORDER_LITTLE_ENDIAN__)
+  static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "npy '<f8': written as little-endian bytes");
+#endif
+  const TableLayout& l = values_.layout(static_cast<Table>(t));
+  Buffer& b = buffers_[t];
+  const double time = time_start_ + (step - 1) * time_step_;
+  const std::size_t columns = static_cast<std::size_t>(l.columns());
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t r = 0, i = 0; r < static_cast<std::size_t>(l.rows()); ++r, i += columns) {
+    b.put(reinterpret_cast<const char*>(&step), sizeof step);
+    if (time_step_ > 0) b.put(reinterpret_cast<const char*>(&time), sizeof time);
+    if (all_present_[t]) {
+      b.put(reinterpret_cast<const char*>(x + i), columns * sizeof(double));
+      continue;
+    }
+    for (std::size_t c = 0; c < columns; ++c)
+      b.put(reinterpret_cast<const char*>(l.present[i + c] ? x + i + c : &nan), sizeof(double));
+  }
+}
+
+namespace {
+
+/// The unit of a number column of table t (README "Step tables"); "" for a pure number.
+std::string columnUnit(Table t, const std::string& column, const Units& units)
+{
+  const std::string& len = units.length;
+  const std::string angle = units.angle == AngleUnit::Degree ? "deg" : "rad";
+  const std::string force = "mass*" + len + "/s^2", moment = "mass*" + len + "^2/s^2";
+  switch (t) {
+    case Table::Joints:
+      if (column == "q") return angle + " (var theta), " + len + " (var s)";
+      if (column == "qd") return "rad/s (var theta), " + len + "/s (var s)";
+      return "rad/s^2 (var theta), " + len + "/s^2 (var s)";
+    case Table::Points: return column[0] == 'v' ? len + "/s" : column[0] == 'a' ? len + "/s^2" : len;
+    case Table::Links: return column[0] == 'w' ? "rad/s" : "rad/s^2";
+    case Table::Reactions:
+      if (column == "effort") return moment + " (revolute, cylindrical), " + force + " (prismatic)";
+      return column[0] == 'f' || column == "effort_s" ? force : moment;
+    case Table::Solver: return column == "residual" ? len : "";
+    case Table::Count: break;
+  }
+  return "";
+}
+
+/// A JSON array of strings.
+std::string jsonStrings(const std::vector<std::string>& items)
+{
+  std::string s = "[";
+  for (std::size_t i = 0; i < items.size(); ++i) s += (i ? ", " : "") + jsonString(items[i]);
+  return s + "]";
+}
+
+}  // namespace
+
+std::string StepTables::npyDescription(std::size_t t) const
+{
+  const TableLayout& l = values_.layout(static_cast<Table>(t));
+  std::vector<std::string> columns{"step"}, integers{"step"};
+  if (time_step_ > 0) columns.push_back("time");
+  for (int c = 0; c < l.columns(); ++c) {
+    columns.push_back(l.number_columns[static_cast<std::size_t>(c)]);
+    if (l.integer_columns[static_cast<std::size_t>(c)]) integers.push_back(columns.back());
+  }
+  std::string d = ",\n     \"shape\": [" + std::to_string(steps_committed_ * l.rows()) + ", " +
+                  std::to_string(columns.size()) + "], \"rows_per_step\": " + std::to_string(l.rows()) +
+                  ",\n     \"columns\": " + jsonStrings(columns) + ",\n     \"integer_columns\": " + jsonStrings(integers) +
+                  ",\n     \"row_keys\": {";
+  const std::size_t keys = l.label_columns.size();
+  for (std::size_t k = 0; k < keys; ++k) {
+    std::vector<std::string> values;
+    for (int r = 0; r < l.rows(); ++r) values.push_back(l.labels[static_cast<std::size_t>(r) * keys + k]);
+    d += (k ? ", " : "") + jsonString(l.label_columns[k]) + ": " + jsonStrings(values);
+  }
+  d += "},\n     \"units\": {";
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const std::string unit = c == 0 ? "" : columns[c] == "time" ? "s" : columnUnit(static_cast<Table>(t), columns[c], units_);
+    d += (c ? ", " : "") + jsonString(columns[c]) + ": " + jsonString(unit);
+  }
+  return d + "}";
 }
 
 }  // namespace mixedloop

@@ -39,6 +39,9 @@ Table tableFromName(const std::string& name);
 
 enum class AngleUnit { Radian, Degree };
 enum class OutputFrame { Base, Link };
+/// How the step tables are written (output.format): CSV text, or NumPy .npy arrays with their
+/// column names, row keys and units in run.json (README "Step tables").
+enum class OutputFormat { Csv, Npy };
 
 struct Units {
   std::string length = "m";
@@ -75,6 +78,7 @@ struct RunConfig {
   OutputFrame output_frame = OutputFrame::Base;
   std::vector<Table> output_tables;  ///< the tables written (output.tables), in order; empty: all
   int output_every = 1;              ///< steps 1, 1 + n, 1 + 2n, ... are written (output.every)
+  OutputFormat output_format = OutputFormat::Csv;  ///< output.format
 
   /// Whether table t is written (output_tables empty, or naming it).
   bool writes(Table t) const;

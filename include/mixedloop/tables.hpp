@@ -1,6 +1,7 @@
 #pragma once
 // The step tables of DESIGN.md section 4 (CSV, one row per step and entity, numbers in shortest
-// round-trip form). The rows of a step are formatted into buffers sized up front (they grow only by
+// round-trip form; or, with output.format "npy", one NumPy .npy array per table with the names
+// in run.json). The rows of a step are formatted into buffers sized up front (they grow only by
 // doubling); the buffers hold whole steps and go to their files in blocks, all tables together, so
 // that every file holds the same complete steps. The tables are written as a transaction: into
 // temporaries, renamed over the final names at the end beside a manifest (run.json) that says
@@ -52,6 +53,11 @@ std::string csvField(const std::string& s);
 ///   per loop (named by its cut joint); sigma_min is sigma_min / sigma_max of the loop group's
 ///   scaled J_u; the last two are the step's dynamics self-checks (relative). A model without loops
 ///   gets one row per step with the loop, iterations, residual and sigma_min fields empty.
+///
+/// With OutputFormat::Npy (setFormat) each table is NAME.npy instead: float64, little-endian, C
+/// order, shape (steps x rows per step, columns), the columns `step` (`time`) and the number
+/// columns, NaN where the CSV field is empty; the label columns (joint names, ...) of the rows of
+/// a step and the columns' units are in run.json. Every CSV cell is recoverable from the two.
 class StepTables {
  public:
   /// The tables there are (table_values.hpp).
@@ -82,6 +88,9 @@ class StepTables {
   /// A `time` column after `step` in every table: step k at start + (k - 1) * time_step seconds
   /// (a run on a trajectory). Before open().
   void setTime(double start, double time_step);
+
+  /// CSV (the default) or .npy tables (output.format). Before open().
+  void setFormat(OutputFormat format);
 
   /// Formats the rows of step `step` from the state after analyzeKinematics and computeDynamics
   /// (whose report is `dynamics`) and appends them to every table. If a file cannot be written,
@@ -119,7 +128,8 @@ class StepTables {
   /// The number of bytes the buffers can hold without growing (for the no-allocation test).
   std::size_t capacity() const;
 
-  static const char* fileName(Table t);
+  /// "joints.csv" (or "joints.npy" for OutputFormat::Npy), ...
+  static const char* fileName(Table t, OutputFormat format = OutputFormat::Csv);
   /// The manifest beside the tables: "run.json".
   static const char* manifestName() { return "run.json"; }
   /// The header row of a table as DESIGN.md section 4 gives it (reactions.csv has `effort_s` when
@@ -167,6 +177,12 @@ class StepTables {
   void discard();
   /// Appends the rows of table t (one step of its numbers, `x`) to its buffer.
   void format(std::size_t t, const double* x);
+  /// The same as .npy rows: the step (and time) and the numbers, as float64.
+  void formatNpy(std::size_t t, const double* x, double step);
+  /// The header of table t's file: the CSV header row, or the .npy header of `rows` rows.
+  std::string fileHeader(std::size_t t, long long rows) const;
+  /// run.json's description of table t for .npy: shape, columns, row keys, units.
+  std::string npyDescription(std::size_t t) const;
 
   TableValues values_;
   StepValues numbers_;  ///< one step, for the writeStep that fills it
@@ -183,6 +199,9 @@ class StepTables {
   int last_committed_step_ = 0;             ///< the number of the last of them
   std::array<bool, kTableCount> written_;   ///< the tables select() keeps (all by default)
   int every_ = 1;
+  OutputFormat format_ = OutputFormat::Csv;
+  Units units_;
+  std::array<bool, kTableCount> all_present_;  ///< per table: no empty field (a row is one copy)
   double time_start_ = 0.0, time_step_ = 0.0;  ///< setTime (time_step_ 0: no time column)
   long long steps_buffered_ = 0;            ///< steps in the files and the buffers
   int last_step_ = 0;                       ///< the number of the last step written
