@@ -915,12 +915,25 @@ void readTrajectory(const Reader& r, const json& motion, const std::string& base
   t.driven = std::move(polys);
 }
 
+/// solver.checks: the dynamics self-checks on every n-th step (1 every step, 0 none).
+int readChecks(const Reader& r, const json& doc)
+{
+  const json* s = r.find(doc, "solver");
+  const json* c = s ? r.find(*s, "checks") : nullptr;
+  if (!c) return 1;
+  const long long n = r.integer(*c, "solver.checks");
+  if (n < 0 || n > 100000000)
+    r.fail("solver.checks", "expected an integer from 0 (no self-checks) to 100000000 (1: every step), got " +
+                                std::to_string(n));
+  return static_cast<int>(n);
+}
+
 SolverSettings readSolver(const Reader& r, const json& doc)
 {
   SolverSettings solver;
   const json* s = r.find(doc, "solver");
   if (!s) return solver;
-  r.checkKeys(*s, "solver", {"tolerance", "max_iterations", "dead_point_tolerance"});
+  r.checkKeys(*s, "solver", {"tolerance", "max_iterations", "dead_point_tolerance", "checks"});
   solver.tolerance = r.number(*s, "tolerance", "solver", solver.tolerance);
   // The tolerance is on the scaled residual (translation / L, L the loop's length scale, and
   // rotation in radians): 1e-3 is a thousandth of the loop's size and 0.06 degrees.
@@ -983,6 +996,7 @@ RunConfig parseRunConfig(const std::string& json_text, const std::string& path,
   }
   readOutput(r, doc, cfg);
   cfg.solver = readSolver(r, doc);
+  cfg.checks = readChecks(r, doc);
   readEstimates(r, motion, to_rad, cfg);
   return cfg;
 }

@@ -174,6 +174,9 @@ std::string refuseAboveBound(const Model& model, const Actuation& task, const Da
   return m.str();
 }
 
+/// The self-checks of a step that solver.checks skips: NaN, empty in the CSV.
+constexpr DynamicsReport kUnchecked{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+
 /// joints.csv's number columns: q, qd, qdd (TableValues' joints layout, whose header the table tests check).
 constexpr std::size_t kJointsColumns = 3;
 
@@ -238,9 +241,11 @@ class SummaryAccumulator {
           s_.residual_max_step = step;
         }
       }
+      if (!numbers.checked) continue;
       s_.wrench_imbalance_max = std::max(s_.wrench_imbalance_max, x[kSolverWrenchImbalance]);
       s_.power_residual_max = std::max(s_.power_residual_max, x[kSolverPowerResidual]);
     }
+    if (numbers.checked) ++s_.steps_checked;
   }
 
  private:
@@ -303,7 +308,10 @@ std::string summaryText(const RunConfig& config, const RunOutcome& outcome)
     m << "; smallest sigma_min " << s.sigma_min << " (loop "
       << quoted(model.loops[static_cast<std::size_t>(s.sigma_min_loop)].name) << ", step " << s.sigma_min_step
       << "); largest residual " << s.residual_max << " (step " << s.residual_max_step << ")";
+  if (s.steps_checked == 0) return m.str() + "; self-checks: off (solver.checks)";
   m << "; self-checks: wrench " << s.wrench_imbalance_max << ", power " << s.power_residual_max;
+  if (s.steps_checked < outcome.steps_completed)
+    m << " (on " << s.steps_checked << " of the steps: solver.checks " << config.checks << ")";
   return m.str();
 }
 
@@ -357,6 +365,8 @@ void checkRunConfig(const RunConfig& config)
       throw std::invalid_argument("RunConfig::trajectory: expected one polynomial per entry of RunConfig::motion, in "
                                   "its order, each covering steps 1 to RunConfig::steps");
   }
+  if (config.checks < 0)
+    throw std::invalid_argument("RunConfig::checks: expected 0 (no self-checks) or more, got " + std::to_string(config.checks));
   if (config.output_format != OutputFormat::Csv && config.output_format != OutputFormat::Npy)
     throw std::invalid_argument("RunConfig::output_format: not a format");
   if (config.output_every < 1)
@@ -437,7 +447,8 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
       break;
     }
     computeDynamics(model, task, data, run.loads);
-    const DynamicsReport dynamics = checkDynamics(model, task, data, qd, run.loads);
+    numbers.checked = config.checksStep(step);
+    const DynamicsReport dynamics = numbers.checked ? checkDynamics(model, task, data, qd, run.loads) : kUnchecked;
     tables.fillStep(data, q, qd, qdd, dynamics, numbers);
     if (run.trajectory.active())
       writeTrajectoryAngles(model, run.trajectory, step, numbers);

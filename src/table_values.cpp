@@ -189,8 +189,10 @@ std::string TableValues::firstNonFinite(const StepValues& values) const
       if (std::isfinite(v[i]) || !l.present[i]) continue;
       const int row = static_cast<int>(i / static_cast<std::size_t>(l.columns()));
       const std::string& column = l.number_columns[i % static_cast<std::size_t>(l.columns())];
-      if (l.table == Table::Solver && (column == "wrench_imbalance" || column == "power_residual"))
+      if (l.table == Table::Solver && (column == "wrench_imbalance" || column == "power_residual")) {
+        if (!values.checked && std::isnan(v[i])) continue;  // solver.checks: not checked on this step
         return column + " (the dynamics self-check)";
+      }
       const std::string of = rowName(l.table, row, column);
       return quantityOf(l.table, column) + (of.empty() ? "" : " " + of);
     }

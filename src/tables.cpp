@@ -479,7 +479,7 @@ void StepTables::format(std::size_t t, const double* x)
     b.put(row_labels_[t][static_cast<std::size_t>(r)]);
     for (int c = 0; c < l.columns(); ++c, ++i) {
       if (c > 0) b.put(',');
-      if (!l.present[i]) continue;
+      if (!l.present[i] || std::isnan(x[i])) continue;  // NaN: a self-check solver.checks skipped
       if (l.integer_columns[static_cast<std::size_t>(c)])
         b.putInt(static_cast<long long>(x[i]));
       else

@@ -79,11 +79,17 @@ struct RunConfig {
   std::vector<Table> output_tables;  ///< the tables written (output.tables), in order; empty: all
   int output_every = 1;              ///< steps 1, 1 + n, 1 + 2n, ... are written (output.every)
   OutputFormat output_format = OutputFormat::Csv;  ///< output.format
+  /// The dynamics self-checks (checkDynamics) run on steps 1, 1 + n, 1 + 2n, ... (solver.checks;
+  /// 1: every step, 0: none). Unchecked steps have NaN in the solver table's self-check columns
+  /// (empty in the CSV).
+  int checks = 1;
 
   /// Whether table t is written (output_tables empty, or naming it).
   bool writes(Table t) const;
   /// Whether step `step` (1-based) is written: (step - 1) is a multiple of output_every.
   bool writesStep(int step) const { return (step - 1) % output_every == 0; }
+  /// Whether step `step` (1-based) runs the dynamics self-checks (solver.checks).
+  bool checksStep(int step) const { return checks > 0 && (step - 1) % checks == 0; }
 };
 
 /// Reads and validates a run configuration. Throws InputError ("FILE: joints[3].dh.a: ...").
@@ -125,8 +131,9 @@ struct RunSummary {
   int sigma_min_loop = -1;
   double residual_max = 0;  ///< the largest loop residual (as solver.csv) and its step
   int residual_max_step = 0;
-  double wrench_imbalance_max = 0;  ///< the dynamics self-checks' largest values
+  double wrench_imbalance_max = 0;  ///< the dynamics self-checks' largest values (checked steps only)
   double power_residual_max = 0;
+  int steps_checked = 0;  ///< the steps whose self-checks ran (solver.checks)
   double seconds = 0;  ///< wall time of the step loop
 };
 

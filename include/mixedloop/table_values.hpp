@@ -42,6 +42,9 @@ enum SolverColumn { kSolverIterations, kSolverResidual, kSolverSigmaMin, kSolver
 /// layout(t).size() values, row-major.
 struct StepValues {
   std::array<std::vector<double>, kTableCount> numbers;
+  /// Whether the step's dynamics self-checks ran (solver.checks): when false, the solver table's
+  /// wrench_imbalance and power_residual are NaN (empty in the CSV) and not a non-finite result.
+  bool checked = true;
   const double* of(Table t) const { return numbers[static_cast<std::size_t>(t)].data(); }
 };
 
@@ -70,7 +73,8 @@ class TableValues {
   /// tables (joints, points, links, reactions, solver) and of their rows and columns, named as a
   /// quantity: "velocity of joint 'j2'", "position of point 'P'", "angular velocity of link
   /// 'coupler'", "reactions of joint 'j1'", "effort of joint 'j1'", "residual of loop 'j4'",
-  /// "wrench_imbalance (the dynamics self-check)"; "" when every one is finite. Allocates nothing
+  /// "wrench_imbalance (the dynamics self-check)"; "" when every one is finite. The self-check
+  /// columns of a step that was not checked (`values.checked` false) may be NaN. Allocates nothing
   /// unless one is found.
   std::string firstNonFinite(const StepValues& values) const;
 

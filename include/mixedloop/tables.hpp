@@ -51,8 +51,9 @@ std::string csvField(const std::string& s);
 ///   model with a cylindrical joint adds `effort_s` (its force; `effort` is its torque).
 /// - solver.csv `step,loop,iterations,residual,sigma_min,wrench_imbalance,power_residual`: one row
 ///   per loop (named by its cut joint); sigma_min is sigma_min / sigma_max of the loop group's
-///   scaled J_u; the last two are the step's dynamics self-checks (relative). A model without loops
-///   gets one row per step with the loop, iterations, residual and sigma_min fields empty.
+///   scaled J_u; the last two are the step's dynamics self-checks (relative; empty on a step that
+///   solver.checks skips). A model without loops gets one row per step with the loop, iterations,
+///   residual and sigma_min fields empty.
 ///
 /// With OutputFormat::Npy (setFormat) each table is NAME.npy instead: float64, little-endian, C
 /// order, shape (steps x rows per step, columns), the columns `step` (`time`) and the number
