@@ -122,7 +122,6 @@ StepTables::StepTables(const Model& model, const std::vector<Point>& points, con
   written_.fill(true);
   for (std::size_t t = 0; t < kTableCount; ++t) {
     const TableLayout& l = values_.layout(static_cast<Table>(t));
-    all_present_[t] = std::find(l.present.begin(), l.present.end(), false) == l.present.end();
     // Room for one step: the step (and time), the labels, and at most 32 characters per number.
     std::size_t step_bytes = 0;
     for (int r = 0; r < l.rows(); ++r) {
@@ -174,6 +173,18 @@ void StepTables::setFormat(OutputFormat format)
   format_ = format;
 }
 
+void StepTables::findNpyAbsent()
+{
+  const std::size_t prefix = time_step_ > 0 ? 2 : 1;
+  for (std::size_t t = 0; t < kTableCount; ++t) {
+    const TableLayout& l = values_.layout(static_cast<Table>(t));
+    const std::size_t columns = static_cast<std::size_t>(l.columns());
+    npy_absent_[t].clear();
+    for (std::size_t i = 0; i < l.present.size(); ++i)
+      if (!l.present[i]) npy_absent_[t].push_back(((i / columns) * (prefix + columns) + prefix + i % columns) * sizeof(double));
+  }
+}
+
 std::string StepTables::fileHeader(std::size_t t, long long rows) const
 {
   const TableLayout& l = values_.layout(static_cast<Table>(t));
@@ -215,6 +226,7 @@ void StepTables::open(const std::string& directory)
     dir_.reset();  // releases the lock
     throw;
   }
+  findNpyAbsent();  // after setTime, which moves the numbers in a row
   steps_committed_ = steps_buffered_ = 0;
   last_step_ = last_committed_step_ = 0;
   open_ = true;
@@ -500,20 +512,20 @@ void StepTables::formatNpy(std::size_t t, const double* x, double step)
   static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "npy '<f8': written as little-endian bytes");
 #endif
   const TableLayout& l = values_.layout(static_cast<Table>(t));
-  Buffer& b = buffers_[t];
   const double time = time_start_ + (step - 1) * time_step_;
-  const std::size_t columns = static_cast<std::size_t>(l.columns());
-  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-  for (std::size_t r = 0, i = 0; r < static_cast<std::size_t>(l.rows()); ++r, i += columns) {
-    b.put(reinterpret_cast<const char*>(&step), sizeof step);
-    if (time_step_ > 0) b.put(reinterpret_cast<const char*>(&time), sizeof time);
-    if (all_present_[t]) {
-      b.put(reinterpret_cast<const char*>(x + i), columns * sizeof(double));
-      continue;
-    }
-    for (std::size_t c = 0; c < columns; ++c)
-      b.put(reinterpret_cast<const char*>(l.present[i + c] ? x + i + c : &nan), sizeof(double));
+  const std::size_t prefix = (time_step_ > 0 ? 2 : 1) * sizeof(double);
+  const std::size_t numbers = static_cast<std::size_t>(l.columns()) * sizeof(double);
+  const std::size_t rows = static_cast<std::size_t>(l.rows());
+  char* const first = buffers_[t].extend(rows * (prefix + numbers));
+  char* p = first;
+  for (std::size_t r = 0; r < rows; ++r) {
+    std::memcpy(p, &step, sizeof step);
+    if (time_step_ > 0) std::memcpy(p + sizeof step, &time, sizeof time);
+    std::memcpy(p + prefix, x + r * static_cast<std::size_t>(l.columns()), numbers);
+    p += prefix + numbers;
   }
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const std::size_t offset : npy_absent_[t]) std::memcpy(first + offset, &nan, sizeof nan);
 }
 
 namespace {

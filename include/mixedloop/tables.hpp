@@ -154,6 +154,14 @@ class StepTables {
     void put(const char* s, std::size_t n);
     void putNumber(double x);
     void putInt(long long x);
+    /// Appends n bytes to be written by the caller; returns where they start.
+    char* extend(std::size_t n)
+    {
+      if (size_ + n > data_.size()) grow(size_ + n);
+      char* p = data_.data() + size_;
+      size_ += n;
+      return p;
+    }
     const char* data() const { return data_.data(); }
     std::size_t size() const { return size_; }
     std::size_t capacity() const { return data_.size(); }
@@ -180,6 +188,8 @@ class StepTables {
   void format(std::size_t t, const double* x);
   /// The same as .npy rows: the step (and time) and the numbers, as float64.
   void formatNpy(std::size_t t, const double* x, double step);
+  /// Fills npy_absent_ from the layouts (open()).
+  void findNpyAbsent();
   /// The header of table t's file: the CSV header row, or the .npy header of `rows` rows.
   std::string fileHeader(std::size_t t, long long rows) const;
   /// run.json's description of table t for .npy: shape, columns, row keys, units.
@@ -202,7 +212,9 @@ class StepTables {
   int every_ = 1;
   OutputFormat format_ = OutputFormat::Csv;
   Units units_;
-  std::array<bool, kTableCount> all_present_;  ///< per table: no empty field (a row is one copy)
+  /// Per table: the byte offsets, in one step of its .npy rows, of the fields that are empty in
+  /// the CSV (NaN in the array whatever the numbers hold).
+  std::array<std::vector<std::size_t>, kTableCount> npy_absent_;
   double time_start_ = 0.0, time_step_ = 0.0;  ///< setTime (time_step_ 0: no time column)
   long long steps_buffered_ = 0;            ///< steps in the files and the buffers
   int last_step_ = 0;                       ///< the number of the last step written
