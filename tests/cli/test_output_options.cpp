@@ -256,7 +256,7 @@ TEST_CASE("the summary line gives the extremes of the tables")
   CHECK(has(r.out, "; self-checks: wrench "));
 }
 
-TEST_CASE("bad output.tables and output.every are refused naming the key")
+TEST_CASE("bad output.tables, output.every and output.format are refused naming the key")
 {
   const std::vector<std::pair<json, std::string>> cases = {
       {{{"tables", {"joints", "torques"}}}, "output.tables[1]: unknown table 'torques'"},
@@ -265,6 +265,8 @@ TEST_CASE("bad output.tables and output.every are refused naming the key")
       {{{"tables", {3}}}, "output.tables[0]: expected a table name, got a number"},
       {{{"every", 0}}, "output.every: expected an integer from 1 to 100000000, got 0"},
       {{{"every", 2.5}}, "output.every"},
+      {{{"format", "xml"}}, "output.format: unknown format 'xml' (expected \"csv\" or \"npy\")"},
+      {{{"format", 1}}, "output.format: expected a string"},
   };
   int i = 0;
   for (const auto& [output, message] : cases) {

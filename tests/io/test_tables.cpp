@@ -198,38 +198,46 @@ TEST_CASE("the step loop allocates nothing per step")
 {
   namespace fs = std::filesystem;
   const RunConfig c = loadRunConfig(std::string(MIXEDLOOP_SOURCE_DIR) + "/data/kulkarni1985/config.json");
-  const std::string dir = std::string(MIXEDLOOP_BINARY_DIR) + "/io_noalloc";
-  fs::remove_all(dir);
-  const Model& m = c.model;
-  Data data(m, c.actuation);
-  VectorX q = c.q_start, qd = VectorX::Zero(m.nv()), qdd = VectorX::Zero(m.nv());
-  StepTables tables(m, c.points, c.units, c.output_frame);
-  tables.open(dir);
-  const std::size_t capacity = tables.capacity();
-  // The same loop as runAnalysis, over many steps.
-  const int steps = 40;
-  long during = 0;
-  alloc::counting = true;
-  for (int step = 1; step <= steps; ++step) {
-    const long before = alloc::count.load();
-    setDrivenState(c.motion, step, q, qd, qdd);
-    const LoopClosureResult r = analyzeKinematics(m, c.actuation, data, q, qd, qdd, c.solver);
-    REQUIRE(r);
-    tables.writeStep(step, data, q, qd, qdd);
-    during += alloc::count.load() - before;
-  }
-  alloc::counting = false;
-  tables.close();
-  CHECK(during == 0);
-  {  // the counter does count
-    const long before = alloc::count.load();
+  for (const OutputFormat format : {OutputFormat::Csv, OutputFormat::Npy}) {
+    const bool npy = format == OutputFormat::Npy;
+    INFO((npy ? "npy" : "csv"));
+    const std::string dir = std::string(MIXEDLOOP_BINARY_DIR) + "/io_noalloc";
+    fs::remove_all(dir);
+    const Model& m = c.model;
+    Data data(m, c.actuation);
+    VectorX q = c.q_start, qd = VectorX::Zero(m.nv()), qdd = VectorX::Zero(m.nv());
+    StepTables tables(m, c.points, c.units, c.output_frame);
+    tables.setFormat(format);
+    tables.open(dir);
+    const std::size_t capacity = tables.capacity();
+    // The same loop as runAnalysis, over many steps.
+    const int steps = 40;
+    long during = 0;
     alloc::counting = true;
-    std::vector<double> v(100);
+    for (int step = 1; step <= steps; ++step) {
+      const long before = alloc::count.load();
+      setDrivenState(c.motion, step, q, qd, qdd);
+      const LoopClosureResult r = analyzeKinematics(m, c.actuation, data, q, qd, qdd, c.solver);
+      REQUIRE(r);
+      tables.writeStep(step, data, q, qd, qdd);
+      during += alloc::count.load() - before;
+    }
     alloc::counting = false;
-    CHECK(alloc::count.load() > before);
+    tables.close();
+    CHECK(during == 0);
+    {  // the counter does count
+      const long before = alloc::count.load();
+      alloc::counting = true;
+      std::vector<double> v(100);
+      alloc::counting = false;
+      CHECK(alloc::count.load() > before);
+    }
+    CHECK(tables.capacity() == capacity);  // sized up front: no growth either
+    if (npy)  // the 128-byte header, then step, q, qd, qdd of every variable of every step
+      CHECK(fs::file_size(dir + "/joints.npy") == 128u + 8u * 4u * static_cast<std::uintmax_t>(steps * m.nv()));
+    else
+      CHECK(readCsv(dir + "/joints.csv").rows.size() == static_cast<std::size_t>(steps * m.nv()));
   }
-  CHECK(tables.capacity() == capacity);  // sized up front: no growth either
-  CHECK(readCsv(dir + "/joints.csv").rows.size() == static_cast<std::size_t>(steps * m.nv()));
 }
 
 TEST_CASE("a model without loops gets one solver row per step with the loop fields empty")

@@ -12,6 +12,7 @@ Needs numpy and the mlrobot executable ($MLROBOT) only, not the mixedloop packag
 import csv
 import json
 import pathlib
+import resource
 import signal
 import struct
 import subprocess
@@ -152,7 +153,7 @@ def test_a_dead_point_leaves_npy_of_the_complete_steps(mlrobot, tmp_path):
     assert list(np.unique(np.load(tmp_path / "npy" / "joints.npy")[:, 0])) == [1, 2]
 
 
-def test_sigint_leaves_npy_of_the_complete_steps(mlrobot, tmp_path):
+def _long_config(tmp_path):
     c = json.loads((REPO / "data" / "examples" / "four_bar.json").read_text())
     c["motion"]["steps"] = 10_000_000
     for d in c["motion"]["driven"]:
@@ -160,6 +161,44 @@ def test_sigint_leaves_npy_of_the_complete_steps(mlrobot, tmp_path):
     c["output"] = {"directory": str(tmp_path / "out"), "format": "npy"}
     path = tmp_path / "long.json"
     path.write_text(json.dumps(c))
+    return path, c
+
+
+def _check_stopped(out, total_steps):
+    """run.json says stopped; every array is valid and holds steps 1..n, n its steps_complete."""
+    manifest = json.loads((out / "run.json").read_text())
+    assert manifest["status"] == "stopped"
+    n = manifest["steps_complete"]
+    assert 0 < n < total_steps
+    for entry in manifest["tables"]:
+        path = out / entry["file"]
+        _check_npy_header(path, entry["shape"])
+        a = np.load(path)
+        assert a.shape[0] == n * entry["rows_per_step"]
+        if a.shape[0]:
+            assert a[0, 0] == 1 and a[-1, 0] == n
+            assert np.array_equal(np.unique(a[:, 0]), np.arange(1, n + 1))
+    return manifest
+
+
+def test_a_file_size_limit_cuts_npy_back_to_its_complete_steps(mlrobot, tmp_path):
+    path, c = _long_config(tmp_path)
+    limit = 1 << 20
+
+    def limit_file_size():
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+    r = subprocess.run([str(mlrobot), "run", str(path)], capture_output=True, text=True,
+                       preexec_fn=limit_file_size, timeout=120)
+    assert r.returncode == 5, r.stderr
+    assert ".npy: cannot write: File too large" in r.stderr
+    manifest = _check_stopped(tmp_path / "out", c["motion"]["steps"])
+    assert "File too large" in manifest["why"]
+    assert max(t["bytes"] for t in manifest["tables"]) <= limit
+
+
+def test_sigint_leaves_npy_of_the_complete_steps(mlrobot, tmp_path):
+    path, c = _long_config(tmp_path)
     p = subprocess.Popen([str(mlrobot), "run", str(path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 60
     # Wait until some blocks are out, so that the stop comes mid-run.
@@ -169,15 +208,4 @@ def test_sigint_leaves_npy_of_the_complete_steps(mlrobot, tmp_path):
     p.send_signal(signal.SIGINT)
     p.communicate(timeout=60)
     assert p.returncode == 130
-    manifest = json.loads((tmp_path / "out" / "run.json").read_text())
-    assert manifest["status"] == "stopped"
-    n = manifest["steps_complete"]
-    assert 0 < n < c["motion"]["steps"]
-    for entry in manifest["tables"]:
-        path = tmp_path / "out" / entry["file"]
-        _check_npy_header(path, entry["shape"])
-        a = np.load(path)
-        assert a.shape[0] == n * entry["rows_per_step"]
-        if a.shape[0]:
-            assert a[0, 0] == 1 and a[-1, 0] == n
-            assert np.array_equal(np.unique(a[:, 0]), np.arange(1, n + 1))
+    _check_stopped(tmp_path / "out", c["motion"]["steps"])
