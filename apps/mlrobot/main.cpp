@@ -176,7 +176,7 @@ int main(int argc, char** argv)
 
   std::string config_path;
   std::string output_dir;
-  CLI::App* run = app.add_subcommand("run", "Run every step and write the step tables (CSV)");
+  CLI::App* run = app.add_subcommand("run", "Run every step and write the step tables (CSV, or NumPy .npy with output.format \"npy\")");
   run->add_option("CONFIG", config_path, "Run configuration (JSON, \"mlrobot\": 1)")->required();
   run->add_option("-o,--output", output_dir,
                   "Output directory (default: output.directory of the configuration)");

@@ -708,6 +708,11 @@ NB_MODULE(_core, m)
           "output.tables: the tables written (names; empty: all).")
       .def_prop_ro("output_every", [](const RunConfig& c) { return c.output_every; },
                    "output.every: steps 1, 1 + n, ... are written and kept by run().")
+      .def_prop_ro("output_format", [](const RunConfig& c) { return c.output_format == OutputFormat::Npy ? "npy" : "csv"; },
+                   "output.format: 'csv' or 'npy' (how `mlrobot run` writes the tables; run() keeps arrays either way).")
+      .def_prop_ro("checks", [](const RunConfig& c) { return c.checks; },
+                   "solver.checks: the dynamics self-checks run on steps 1, 1 + n, ... (1: every step, 0: none); "
+                   "the solver table's wrench_imbalance and power_residual are NaN on the others.")
       .def_prop_ro("length_unit", [](const RunConfig& c) { return c.units.length; }, "units.length (a label).")
       .def_prop_ro("angle_unit", [](const RunConfig& c) { return c.units.angle == AngleUnit::Degree ? "deg" : "rad"; },
                    "units.angle: 'deg' or 'rad' (the tables' joint positions).")

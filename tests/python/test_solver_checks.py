@@ -101,3 +101,30 @@ def test_bad_checks_are_refused_naming_the_key(mlrobot, tmp_path, value, message
     r = _run(mlrobot, tmp_path, "bad", value)
     assert r.returncode == 3
     assert message in r.stderr
+
+
+def test_run_keeps_nan_on_unchecked_steps(tmp_path):
+    ml = pytest.importorskip("mixedloop")
+    c = json.loads(THESIS.read_text())
+    c["motion"]["steps"] = 7
+    c["output"] = {"format": "npy"}
+    c["solver"] = {"checks": 3}
+    path = tmp_path / "checks.json"
+    path.write_text(json.dumps(c))
+    config = ml.load_config(str(path))
+    assert config.checks == 3 and config.output_format == "npy"
+    every = ml.run(_every_config(tmp_path))
+    some = ml.run(str(path))
+    for column in CHECKS:
+        a, b = every["solver"].column(column), some["solver"].column(column)
+        assert a.shape == b.shape == (7, 1)
+        assert np.array_equal(a[[0, 3, 6]], b[[0, 3, 6]]) and np.isfinite(a).all()
+        assert np.isnan(b[[1, 2, 4, 5]]).all()
+
+
+def _every_config(tmp_path):
+    c = json.loads(THESIS.read_text())
+    c["motion"]["steps"] = 7
+    path = tmp_path / "every.json"
+    path.write_text(json.dumps(c))
+    return str(path)
