@@ -168,6 +168,9 @@ std::string stopText(int value, int step)
   return s + " before the step";
 }
 
+/// The self-checks of a step that solver.checks skips: NaN, empty in the CSV.
+constexpr DynamicsReport kUnchecked{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+
 /// joints.csv's number columns: q, qd, qdd (TableValues' joints layout, whose header the table tests check).
 constexpr std::size_t kJointsColumns = 3;
 
@@ -232,9 +235,11 @@ class SummaryAccumulator {
           s_.residual_max_step = step;
         }
       }
+      if (!numbers.checked) continue;
       s_.wrench_imbalance_max = std::max(s_.wrench_imbalance_max, x[kSolverWrenchImbalance]);
       s_.power_residual_max = std::max(s_.power_residual_max, x[kSolverPowerResidual]);
     }
+    if (numbers.checked) ++s_.steps_checked;
   }
 
  private:
@@ -297,7 +302,10 @@ std::string summaryText(const RunConfig& config, const RunOutcome& outcome)
     m << "; smallest sigma_min " << s.sigma_min << " (loop "
       << quoted(model.loops[static_cast<std::size_t>(s.sigma_min_loop)].name) << ", step " << s.sigma_min_step
       << "); largest residual " << s.residual_max << " (step " << s.residual_max_step << ")";
+  if (s.steps_checked == 0) return m.str() + "; self-checks: off (solver.checks)";
   m << "; self-checks: wrench " << s.wrench_imbalance_max << ", power " << s.power_residual_max;
+  if (s.steps_checked < outcome.steps_completed)
+    m << " (on " << s.steps_checked << " of the steps: solver.checks " << config.checks << ")";
   return m.str();
 }
 
@@ -351,6 +359,10 @@ void checkRunConfig(const RunConfig& config)
       throw std::invalid_argument("RunConfig::trajectory: expected one polynomial per entry of RunConfig::motion, in "
                                   "its order, each covering steps 1 to RunConfig::steps");
   }
+  if (config.checks < 0)
+    throw std::invalid_argument("RunConfig::checks: expected 0 (no self-checks) or more, got " + std::to_string(config.checks));
+  if (config.output_format != OutputFormat::Csv && config.output_format != OutputFormat::Npy)
+    throw std::invalid_argument("RunConfig::output_format: not a format");
   if (config.output_every < 1)
     throw std::invalid_argument("RunConfig::output_every: expected at least 1, got " + std::to_string(config.output_every));
   for (std::size_t i = 0; i < config.output_tables.size(); ++i)
@@ -428,7 +440,8 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
       break;
     }
     computeDynamics(model, task, data, run.loads);
-    const DynamicsReport dynamics = checkDynamics(model, task, data, qd, run.loads);
+    numbers.checked = config.checksStep(step);
+    const DynamicsReport dynamics = numbers.checked ? checkDynamics(model, task, data, qd, run.loads) : kUnchecked;
     tables.fillStep(data, q, qd, qdd, dynamics, numbers);
     if (run.trajectory.active())
       writeTrajectoryAngles(model, run.trajectory, step, numbers);
@@ -455,14 +468,15 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
 
 namespace {
 
-/// The CSV tables as a sink.
-class CsvSink : public detail::StepSink {
+/// The table files (CSV or .npy) as a sink.
+class FileSink : public detail::StepSink {
  public:
-  CsvSink(const RunConfig& c, const std::string& dir)
+  FileSink(const RunConfig& c, const std::string& dir)
       : config_(c), tables_(c.model, c.points, c.units, c.output_frame), dir_(dir)
   {
     tables_.setSource(c.path);
     tables_.select(c.output_tables, c.output_every);
+    tables_.setFormat(c.output_format);
     if (c.trajectory.active()) tables_.setTime(c.trajectory.start_time, c.trajectory.time_step);
   }
   const TableValues& values() const override { return tables_.values(); }
@@ -544,7 +558,7 @@ RunOutcome runAnalysis(const RunConfig& config, const std::string& output_direct
   Data data(config.model, config.actuation);
   const int nv = config.model.nv();
   VectorX q(nv), qd(nv), qdd(nv);
-  CsvSink sink(config, output_directory);
+  FileSink sink(config, output_directory);
   const RunOutcome outcome = detail::runSteps(detail::RunParts(config), data, q, qd, qdd, sink, stop, steps_done);
   sink.end(outcome);
   return outcome;
