@@ -676,6 +676,7 @@ void readEstimates(const Reader& r, const json& motion, double to_rad, RunConfig
 {
   const Model& m = cfg.model;
   cfg.q_start = VectorX::Zero(m.nv());
+  cfg.estimated.assign(static_cast<std::size_t>(m.nv()), 0);
   const json* est = r.find(motion, "estimates");
   if (!est) return;
   r.expectObject(*est, "motion.estimates");
@@ -692,8 +693,33 @@ void readEstimates(const Reader& r, const json& motion, double to_rad, RunConfig
     const Vector2 x = readMotionValue(r, it.value(), p, jt.type, to_rad);
     int k = 0;
     for (int var : {jt.var_theta, jt.var_s})
-      if (var >= 0) cfg.q_start[var] = x[k++];
+      if (var >= 0) {
+        cfg.q_start[var] = x[k++];
+        cfg.estimated[static_cast<std::size_t>(var)] = 1;
+      }
   }
+}
+
+/// "motion.assembly": a branch number (1-based, as `mlrobot check` lists them) or "nearest".
+/// Whether that branch exists is known only after the search (checkStart, the run).
+void readAssembly(const Reader& r, const json& motion, RunConfig& cfg)
+{
+  const json* a = r.find(motion, "assembly");
+  if (!a) return;
+  if (a->is_string()) {
+    if (a->get<std::string>() != "nearest")
+      r.fail("motion.assembly", "unknown value '" + a->get<std::string>() +
+                                    "' (expected \"nearest\" or a branch number from 1, as mlrobot check lists them)");
+    cfg.assembly.mode = RunConfig::Assembly::Mode::Nearest;
+    return;
+  }
+  if (!a->is_number())
+    r.fail("motion.assembly", std::string("expected a branch number from 1 or \"nearest\", got ") + typeName(*a));
+  const long long b = r.integer(*a, "motion.assembly");
+  if (b < 1 || b > 1000000)
+    r.fail("motion.assembly", "branch " + std::to_string(b) + ": branches are numbered from 1 (as mlrobot check lists them)");
+  cfg.assembly.mode = RunConfig::Assembly::Mode::Branch;
+  cfg.assembly.branch = static_cast<int>(b);
 }
 
 void readOutput(const Reader& r, const json& doc, RunConfig& cfg)
@@ -960,7 +986,7 @@ RunConfig parseRunConfig(const std::string& json_text, const std::string& path,
   cfg.model = readRobot(r, doc, base_dir, to_rad, cfg.name);
 
   const json& motion = r.require(doc, "motion", "");
-  r.checkKeys(motion, "motion", {"steps", "driven", "estimates", "description", "time_step", "trajectory"});
+  r.checkKeys(motion, "motion", {"steps", "driven", "estimates", "assembly", "description", "time_step", "trajectory"});
   r.description(motion, "motion");
   const bool timed = r.find(motion, "time_step") || r.find(motion, "trajectory");
   if (!timed || r.find(motion, "steps")) cfg.steps = readSteps(r, motion);
@@ -977,6 +1003,7 @@ RunConfig parseRunConfig(const std::string& json_text, const std::string& path,
   readOutput(r, doc, cfg);
   cfg.solver = readSolver(r, doc);
   readEstimates(r, motion, to_rad, cfg);
+  readAssembly(r, motion, cfg);
   return cfg;
 }
 

@@ -52,22 +52,52 @@ std::string groupLoops(const Model& m, const Actuation& a, int g)
   return list(names);
 }
 
+/// "'j2' (0.71), 'j3' (0.5)": variables with their weights, in the given order.
+std::string weighted(const Model& m, const std::vector<int>& vars, const std::vector<double>& w)
+{
+  std::ostringstream s;
+  s.precision(2);
+  for (std::size_t i = 0; i < vars.size(); ++i)
+    s << (i ? ", " : "") << variableName(m, vars[i]) << " (" << w[i] << ")";
+  return s.str();
+}
+
+/// "'j2'", "'j2' and 'j4'", "'a', 'b' and 'c'".
+std::string conjunction(const Model& m, const std::vector<int>& vars)
+{
+  std::string s;
+  for (std::size_t i = 0; i < vars.size(); ++i)
+    s += (i == 0 ? "" : i + 1 == vars.size() ? " and " : ", ") + variableName(m, vars[i]);
+  return s;
+}
+
 std::string mobilityText(const Model& m, const Actuation& a, const MobilityReport& r)
 {
   if (r.kind == MobilityReport::Kind::Ok) return "ok";
   const auto& g = a.groups[static_cast<std::size_t>(r.group)];
+  const bool under = r.under_determined || r.kind == MobilityReport::Kind::UnderDetermined;
+  const bool over = r.over_determined || r.kind == MobilityReport::Kind::OverDetermined;
   std::ostringstream s;
   s << (g.loops.size() > 1 ? "loops " : "loop ") << groupLoops(m, a, r.group) << " "
-    << (r.kind == MobilityReport::Kind::UnderDetermined ? "is under-determined" : "is over-determined")
+    << (under && over ? "is both under-determined and over-determined"
+                      : under ? "is under-determined" : "is over-determined")
     << ": " << r.unknowns << " unknowns (" << variables(m, g.unknowns) << "), rank of J_u "
     << r.rank_unknown << ", rank of [J_u J_d] " << r.rank_all << " with " << g.driven.size()
     << " driven (" << variables(m, g.driven) << ")";
-  if (r.kind == MobilityReport::Kind::UnderDetermined)
-    s << ": the loop does not determine every unknown; drive " << (r.unknowns - r.rank_unknown)
-      << " more of its joints";
-  else
+  if (over) {
     s << ": the driven motion is constrained by the loop; drive " << (r.rank_all - r.rank_unknown)
       << " fewer of its joints";
+    if (!r.release_set.empty())
+      s << ", e.g. release " << conjunction(m, r.release_set) << " (the shares of their motion the loop constrains, largest first: "
+        << weighted(m, r.would_release, r.would_release_weight) << ")";
+  }
+  if (under) {
+    s << (over ? "; and " : ": ") << "the loop does not determine every unknown; drive "
+      << (r.unknowns - r.rank_unknown) << " more of its joints";
+    if (!r.drive_set.empty())
+      s << ", e.g. " << conjunction(m, r.drive_set) << " (their shares of the free motion, largest first: "
+        << weighted(m, r.would_drive, r.would_drive_weight) << ")";
+  }
   return s.str();
 }
 
@@ -332,6 +362,12 @@ void checkRunConfig(const RunConfig& config)
   if (config.q_start.size() != nv)
     throw std::invalid_argument("RunConfig::q_start: expected size " + std::to_string(nv) +
                                 ", got " + std::to_string(config.q_start.size()));
+  if (!config.estimated.empty() && config.estimated.size() != static_cast<std::size_t>(nv))
+    throw std::invalid_argument("RunConfig::estimated: expected size " + std::to_string(nv) + " or 0, got " +
+                                std::to_string(config.estimated.size()));
+  if (config.assembly.mode == RunConfig::Assembly::Mode::Branch && config.assembly.branch < 1)
+    throw std::invalid_argument("RunConfig::assembly.branch: expected a branch number from 1, got " +
+                                std::to_string(config.assembly.branch));
   for (const auto& m : config.motion)
     if (m.variable < 0 || m.variable >= nv || !config.actuation.isDriven(m.variable))
       throw std::invalid_argument("RunConfig::motion: variable " + std::to_string(m.variable) +
@@ -368,27 +404,207 @@ void checkRunConfig(const RunConfig& config)
   checkLoads(config.model, config.loads);
 }
 
-// The loops are first closed from the estimates (with the step-1 driven values), then the ranks
-// are taken where the closure ended. At the estimates themselves an over-constrained loop (a
-// Bennett linkage, say) has more rank than at closure and would be misreported; where the closure
-// failed, the ranks at its last iterate still tell an under- or over-determined loop from one that
-// merely did not close. `closure` receives the step-1 result.
-MobilityReport startMobility(const RunParts& run, Data& data, VectorX& q, VectorX& qd,
-                             VectorX& qdd, LoopClosureResult* closure)
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+bool closedByResidual(const Actuation& task, const Data& data, const VectorX& q, double bound)
 {
-  q = run.config.q_start;
+  int loop = -1;
+  double residual = 0;
+  return q.allFinite() && detail::largestGroupResidual(task, data, loop, residual) <= bound;
+}
+
+AssemblyOptions assemblyOptions() 
+{
+  AssemblyOptions o;
+  o.residual_bound = kMaxAcceptedResidual;
+  return o;
+}
+
+/// The branch nearest `estimates`, over the unknowns the file estimates (all, from the default
+/// estimates 0, when it estimates none); ties go to the lower branch.
+int nearestBranch(const RunParts& run, const AssemblyResult& search, const VectorX& estimates)
+{
+  std::vector<char> use = run.config.estimated;
+  bool any = false;
+  for (int v : run.task.unknown_variables) any = any || (!use.empty() && use[static_cast<std::size_t>(v)]);
+  if (!any) use.clear();
+  int best = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < search.poses.size(); ++i) {
+    const double d = assemblyDistance(run.model, run.task, search.poses[i].q, estimates, use);
+    if (d < best_d) {
+      best_d = d;
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+/// "no assembled pose at the step-1 driven values: 65 starts ..., the closest stayed open by ...".
+std::string openText(const Model& m, const AssemblyResult& a, const char* where)
+{
+  std::ostringstream s;
+  s.precision(3);
+  s << "no assembled pose " << where << ": " << a.starts << " starts (the estimates and " << (a.starts - 1)
+    << " sampled), the closest stayed open by " << a.closest_residual;
+  if (a.closest_loop >= 0) s << " at loop " << quoted(m.loops[static_cast<std::size_t>(a.closest_loop)].name);
+  s << " (scaled residual " << a.closest_scaled << ")";
+  return s.str();
+}
+
+/// "'j1' 95.2 deg, 's' 0.5 m": the values of `vars` at q in the file's units.
+std::string valuesText(const RunParts& run, const VectorX& q, const std::vector<int>& vars)
+{
+  const Model& m = run.model;
+  const double to_rad = run.config.units.toRadians();
+  std::ostringstream s;
+  s.precision(10);
+  for (std::size_t i = 0; i < vars.size(); ++i) {
+    const int v = vars[i];
+    const bool angle = m.variables[static_cast<std::size_t>(v)].kind == VariableKind::Theta;
+    s << (i ? ", " : "") << variableName(m, v) << " " << (angle ? q[v] / to_rad : q[v]) << " "
+      << (angle ? (run.config.units.angle == AngleUnit::Degree ? "deg" : "rad") : run.config.units.length);
+  }
+  return s.str();
+}
+
+/// Nothing closed at the step-1 driven values: the loops again with the driven joints that lie in
+/// loops released. A pose found there either shows a mobility fault (a verdict at a closed pose:
+/// an over-determined loop rarely closes at given driven values) or shows that the driven values
+/// are out of the mechanism's range; none found: the links cannot meet.
+void analyzeReleased(const RunParts& run, const VectorX& estimates, detail::StartPose& sp)
+{
+  const Model& m = run.model;
+  std::vector<char> in_loop(static_cast<std::size_t>(m.nv()), 0);
+  for (const auto& l : m.loops)
+    for (int v : l.variables) in_loop[static_cast<std::size_t>(v)] = 1;
+  std::vector<std::string> kept;
+  std::vector<int> released;
+  for (int v : run.task.driven_variables) {
+    const auto& j = m.joints[static_cast<std::size_t>(m.variables[static_cast<std::size_t>(v)].joint)];
+    if (in_loop[static_cast<std::size_t>(v)])
+      released.push_back(v);
+    else if (kept.empty() || kept.back() != j.name) {
+      kept.push_back(j.name);
+    }
+  }
+  if (released.empty()) {
+    sp.open_text += ": no driven joint is in a loop, so the links cannot meet";
+    return;
+  }
+  const Actuation free = makeActuation(m, kept);
+  Data data(m, free);
+  const AssemblyResult a = findAssemblies(m, free, data, estimates, run.config.solver, assemblyOptions());
+  if (a.poses.empty()) {
+    sp.open_text += "; " + openText(m, a, "with the driven joints of the loops released either") +
+                    ": the links cannot meet";
+    return;
+  }
+  const VectorX& pose = a.poses.front().q;
+  const MobilityReport r = checkMobility(m, run.task, pose);
+  if (!r) {
+    sp.mobility = r;
+    sp.released = true;
+    return;
+  }
+  sp.open_text += "; with the driven joints of the loops released they close (e.g. at " +
+                  valuesText(run, pose, released) + "): the step-1 driven values are outside the mechanism's range";
+}
+
+}  // namespace
+
+StartPose findStart(const RunParts& run, Data& data, VectorX& q, VectorX& qd, VectorX& qdd, bool list)
+{
+  const Model& model = run.model;
+  const Actuation& task = run.task;
+  const RunConfig& config = run.config;
+  const double bound = std::max(config.solver.tolerance, kMaxAcceptedResidual);
+  StartPose sp;
+  q = config.q_start;
   qd.setZero();
   qdd.setZero();
   setDrivenStep(run, 1, q, qd, qdd);
+  const VectorX estimates = q;
+  sp.q = estimates;
   resetWarmStart(data);
-  const LoopClosureResult res = solveLoopClosure(run.model, run.task, data, q, run.config.solver);
-  if (closure) *closure = res;
-  return checkMobility(run.model, run.task, q);
+  sp.closure = solveLoopClosure(model, task, data, q, config.solver);
+  sp.estimates_closed = closedByResidual(task, data, q, bound);
+  using Mode = RunConfig::Assembly::Mode;
+  const Mode mode = config.assembly.mode;
+  if (sp.estimates_closed) {
+    // The ranks where the closure ended: at the estimates themselves an over-constrained loop (a
+    // Bennett linkage, say) has more rank than at closure and would be misreported.
+    sp.closed = true;
+    sp.mobility = checkMobility(model, task, q);
+    if (!sp.mobility || (mode == Mode::Default && !list) || task.nu() == 0) return sp;
+  }
+  sp.search = findAssemblies(model, task, data, estimates, config.solver, assemblyOptions());
+  sp.searched = true;
+  if (!sp.estimates_closed) {
+    if (sp.search.poses.empty()) {
+      sp.open_text = openText(model, sp.search, "at the step-1 driven values");
+      analyzeReleased(run, estimates, sp);
+      return sp;
+    }
+    sp.closed = true;
+    sp.mobility = checkMobility(model, task, sp.search.poses.front().q);
+    if (!sp.mobility) return sp;
+  }
+  const int found = static_cast<int>(sp.search.poses.size());
+  if (mode == Mode::Branch) {
+    if (config.assembly.branch > found) {
+      sp.assembly_error = config.path + ": motion.assembly: branch " + std::to_string(config.assembly.branch) +
+                          " asked for, but the assembly search found " + std::to_string(found) +
+                          (found == 1 ? " branch" : " branches") + " at the step-1 driven values (1 to " +
+                          std::to_string(found) + "; mlrobot check lists them)";
+      if (!list) throw InputError(sp.assembly_error);
+      return sp;
+    }
+    sp.branch = config.assembly.branch - 1;
+  } else if (mode == Mode::Nearest || !sp.estimates_closed) {
+    sp.branch = nearestBranch(run, sp.search, estimates);
+  } else {
+    // The estimates' own closure (the run starts from the estimates, as without a search): the
+    // branch it reached, for the listing.
+    double best = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < found; ++i) {
+      const double d = assemblyDistance(model, task, sp.search.poses[static_cast<std::size_t>(i)].q, q);
+      if (d < best) {
+        best = d;
+        sp.branch = i;
+      }
+    }
+    return sp;
+  }
+  sp.q = sp.search.poses[static_cast<std::size_t>(sp.branch)].q;
+  // An estimated angle keeps the turn of its estimate (the branch is wrapped to [-pi, pi)), so
+  // that the tables are those of a run from estimates near the branch.
+  for (int v : task.unknown_variables)
+    if (!config.estimated.empty() && config.estimated[static_cast<std::size_t>(v)] &&
+        model.variables[static_cast<std::size_t>(v)].kind == VariableKind::Theta)
+      sp.q[v] += 2 * kPi * std::round((estimates[v] - sp.q[v]) / (2 * kPi));
+  return sp;
 }
 
-std::string mobilityMessage(const RunParts& run, const MobilityReport& r)
+std::string startText(const RunParts& run, const StartPose& sp)
 {
-  return mobilityText(run.model, run.task, r);
+  if (!sp.mobility) {
+    std::string t = mobilityText(run.model, run.task, sp.mobility);
+    if (sp.released) {
+      std::ostringstream m;
+      m.precision(3);
+      m << " (found where the loops close with their driven joints released; at the step-1 driven values none of "
+        << sp.search.starts << " starts closed them: the closest stayed open by " << sp.search.closest_residual;
+      if (sp.search.closest_loop >= 0)
+        m << " at loop " << quoted(run.model.loops[static_cast<std::size_t>(sp.search.closest_loop)].name);
+      t += m.str() + ")";
+    }
+    return t;
+  }
+  if (!sp.closed) return "not determined: the loops did not close on step 1; " + sp.open_text;
+  return "ok";
 }
 
 RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, VectorX& qdd,
@@ -398,9 +614,9 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
   const Actuation& task = run.task;
   const RunConfig& config = run.config;
   RunOutcome outcome;
-  outcome.mobility = startMobility(run, data, q, qd, qdd);
-  if (!outcome.mobility)
-    throw InputError(config.path + ": " + mobilityText(model, task, outcome.mobility));
+  const StartPose first = findStart(run, data, q, qd, qdd);
+  outcome.mobility = first.mobility;
+  if (!outcome.mobility) throw InputError(config.path + ": " + startText(run, first));
   if (const int s = stop ? stop->load(std::memory_order_relaxed) : 0) {  // nothing begun, nothing written
     outcome.stop_signal = s;
     outcome.failed_step = 1;
@@ -412,9 +628,9 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
   StepValues numbers = tables.makeStepValues();
   SummaryAccumulator summary(model, task, tables, outcome.summary);
   const auto start = std::chrono::steady_clock::now();
-  // Step 1 from the estimates, as the mobility check's closure did.
+  // Step 1 from the estimates, as the start's closure did, or from the branch picked.
   resetWarmStart(data);
-  q = config.q_start;
+  q = first.q;
   for (int step = 1; step <= config.steps; ++step) {
     if (stop) {
       const int s = stop->load(std::memory_order_relaxed);
@@ -432,6 +648,10 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
       outcome.failure = res;
       outcome.failed_step = step;
       outcome.message = above_bound.empty() ? failureText(model, task, config.solver, res, step) : above_bound;
+      if (step == 1 && !first.closed) {  // no mobility verdict without a closed pose: how far it stayed open
+        const std::string tail = completeText(step);
+        outcome.message.insert(outcome.message.size() - tail.size(), "; " + first.open_text);
+      }
       break;
     }
     computeDynamics(model, task, data, run.loads);
@@ -539,9 +759,21 @@ MobilityReport checkStartMobility(const RunConfig& config, std::string* message)
   const int nv = config.model.nv();
   VectorX q(nv), qd(nv), qdd(nv);
   const detail::RunParts run(config);
-  const MobilityReport r = detail::startMobility(run, data, q, qd, qdd);
-  if (message) *message = mobilityText(config.model, config.actuation, r);
-  return r;
+  const detail::StartPose sp = detail::findStart(run, data, q, qd, qdd);
+  if (message) *message = detail::startText(run, sp);
+  return sp.mobility;
+}
+
+StartCheck checkStart(const RunConfig& config)
+{
+  detail::checkRunConfig(config);
+  Data data(config.model, config.actuation);
+  const int nv = config.model.nv();
+  VectorX q(nv), qd(nv), qdd(nv);
+  const detail::RunParts run(config);
+  const detail::StartPose sp = detail::findStart(run, data, q, qd, qdd, true);
+  if (!sp.assembly_error.empty()) throw InputError(sp.assembly_error);
+  return {sp.closed, sp.mobility, detail::startText(run, sp)};
 }
 
 RunOutcome runAnalysis(const RunConfig& config, const std::string& output_directory,
@@ -568,6 +800,38 @@ RunArrays runInMemory(const RunConfig& config, const std::vector<Table>& keep)
   out.outcome = detail::runSteps(detail::RunParts(config), data, q, qd, qdd, sink);
   return out;
 }
+
+namespace {
+
+/// The branches of `mlrobot check`, one a line, with the one step 1 starts on marked.
+std::string assemblyText(const detail::RunParts& run, const detail::StartPose& sp)
+{
+  const auto& poses = sp.search.poses;
+  std::ostringstream s;
+  s << "assembly at step 1: " << poses.size() << (poses.size() == 1 ? " branch" : " branches") << " from "
+    << sp.search.starts << " starts (the estimates and " << (sp.search.starts - 1) << " sampled)";
+  if (poses.empty()) return s.str() + "\n";
+  s << ", unknowns in the file's units:\n";
+  using Mode = RunConfig::Assembly::Mode;
+  const Mode mode = run.config.assembly.mode;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    std::ostringstream sigma;
+    sigma.precision(3);
+    sigma << poses[i].sigma_min;
+    s << "  branch " << (i + 1) << ": " << detail::valuesText(run, poses[i].q, run.task.unknown_variables)
+      << " (sigma_min/sigma_max " << sigma.str() << ")";
+    if (static_cast<int>(i) == sp.branch)
+      s << (mode == Mode::Branch               ? "  <- step 1 (motion.assembly)"
+            : mode == Mode::Nearest            ? "  <- step 1 (motion.assembly \"nearest\": nearest the estimates)"
+            : sp.estimates_closed              ? "  <- step 1 (the estimates close here)"
+                                               : "  <- step 1 (nearest the estimates, which do not close)");
+    s << "\n";
+  }
+  if (!sp.assembly_error.empty()) s << "  " << sp.assembly_error << "\n";
+  return s.str();
+}
+
+}  // namespace
 
 std::string describeTopology(const RunConfig& config)
 {
@@ -612,16 +876,22 @@ std::string describeTopology(const RunConfig& config)
   // Degrees of freedom: the variables less the independent loop constraints at the start.
   Data data(m, a);
   VectorX q(m.nv()), qd(m.nv()), qdd(m.nv());
-  LoopClosureResult closure;
-  const MobilityReport r = detail::startMobility(detail::RunParts(config), data, q, qd, qdd, &closure);
-  if (r)
+  const detail::RunParts run(config);
+  const detail::StartPose sp = detail::findStart(run, data, q, qd, qdd, true);
+  const MobilityReport& r = sp.mobility;
+  if (r && sp.closed)
     s << "degrees of freedom: " << a.driven_variables.size()
       << " (the driven variables; the loops determine the " << a.unknown_variables.size()
       << " unknowns)\n";
   else
     s << "degrees of freedom: not determined (see mobility)\n";
-  s << "step 1 closure: " << closureText(m, closure) << "\n";
-  s << "mobility at step 1: " << mobilityText(m, a, r) << "\n";
+  s << "step 1 closure: " << closureText(m, sp.closure) << " (from the estimates)\n";
+  if (sp.searched && r) s << assemblyText(run, sp);
+  s << "mobility at step 1: " << detail::startText(run, sp) << "\n";
+  // The statics at the pose step 1 starts from.
+  q = sp.q;
+  resetWarmStart(data);
+  const LoopClosureResult closure = sp.closed ? solveLoopClosure(m, a, data, q, config.solver) : sp.closure;
   if (r && closure) {
     // Which cut-joint wrench components the statics cannot determine (a planar loop: the force
     // along its normal and the moments about in-plane axes).

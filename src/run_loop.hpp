@@ -66,10 +66,33 @@ class StepSink {
 /// the solver settings' bounds above); throws std::invalid_argument.
 void checkRunConfig(const RunConfig& config);
 
-/// The mobility check on step 1 and the message for it ("ok" or what is wrong).
-MobilityReport startMobility(const RunParts& run, Data& data, VectorX& q, VectorX& qd,
-                             VectorX& qdd, LoopClosureResult* closure = nullptr);
-std::string mobilityMessage(const RunParts& run, const MobilityReport& r);
+/// How step 1 starts (README "Assembly without estimates"): Newton from the estimates (with the
+/// step-1 driven values); when they do not close, or motion.assembly asks for it, or `list` (for
+/// `mlrobot check`), the assembly search (findAssemblies); the mobility check at the closed pose.
+struct StartPose {
+  VectorX q;                       ///< the step-1 start: the estimates, or the branch picked
+  bool closed = false;             ///< a pose closed at the step-1 driven values
+  bool estimates_closed = false;   ///< Newton from the estimates closed
+  LoopClosureResult closure;       ///< Newton from the estimates
+  bool searched = false;
+  AssemblyResult search;           ///< the branches at the step-1 driven values (when searched)
+  int branch = -1;                 ///< the branch step 1 starts on (0-based; -1: none)
+  /// Ok unless a closed pose shows an under- or over-determined loop (at the step-1 driven values,
+  /// or, when none closes there, at a pose with the loops' driven joints released: `released`).
+  MobilityReport mobility;
+  bool released = false;
+  std::string open_text;  ///< when nothing closed: how far the loops stayed open, and why
+  /// A motion.assembly branch that the search did not find (findStart with `list` does not
+  /// throw, so that `mlrobot check` still lists what was found).
+  std::string assembly_error;
+};
+
+/// The start of `run` on `data`; q, qd, qdd are workspaces. Throws InputError for a
+/// motion.assembly branch that the search did not find (with `list`: StartPose::assembly_error).
+StartPose findStart(const RunParts& run, Data& data, VectorX& q, VectorX& qd, VectorX& qdd, bool list = false);
+/// "ok", what is wrong with the mobility (naming the joints that would fix it), or (not closed)
+/// that the loops did not close and how far they stayed open.
+std::string startText(const RunParts& run, const StartPose& start);
 
 /// Runs every step of `run` on `data` (made for run.model and run.task, any warm start) into
 /// `sink`. A mobility failure throws InputError ("FILE: loop ... is under-determined ...");

@@ -269,8 +269,12 @@ int main(int argc, char** argv)
     const mixedloop::RunConfig config = mixedloop::loadRunConfig(config_path);
     if (check->parsed()) {
       std::cout << mixedloop::describeTopology(config);
-      std::string why;
-      if (!mixedloop::checkStartMobility(config, &why)) throw mixedloop::InputError(config.path + ": " + why);
+      const mixedloop::StartCheck start = mixedloop::checkStart(config);
+      if (!start.mobility) throw mixedloop::InputError(config.path + ": " + start.message);
+      if (!start.closed) {  // no verdict without a closed pose: a numerical failure, as `run` would give
+        std::cerr << "mlrobot: error: " << config.path << ": step 1: " << start.message << "\n";
+        return Numerical;
+      }
       return Success;
     }
     const std::string dir = output_dir.empty() ? config.output_directory : output_dir;

@@ -70,6 +70,19 @@ struct RunConfig {
   /// every table has a time column after `step`.
   Trajectory trajectory;
   VectorX q_start;  ///< size nv: step-1 estimates of the unknowns (zero by default)
+  /// Per variable: whether motion.estimates gives it (empty: none given). "nearest" measures the
+  /// distance over these unknowns only.
+  std::vector<char> estimated;
+  /// motion.assembly: which closed pose step 1 starts from (README "Assembly without estimates").
+  struct Assembly {
+    enum class Mode {
+      Default,  ///< Newton from the estimates; if they do not close, the branch nearest them
+      Nearest,  ///< the branch nearest the estimates, found by the search
+      Branch    ///< branch `branch` (1-based) of the search's order
+    };
+    Mode mode = Mode::Default;
+    int branch = 0;
+  } assembly;
   SolverSettings solver;
   std::string output_directory = "out";  ///< as given: relative to the current directory
   OutputFrame output_frame = OutputFrame::Base;
@@ -105,6 +118,17 @@ Model parseUrdfModel(const std::string& urdf_text, const std::string& urdf_path)
 /// ended. `message` (if given) receives "ok" or what is wrong, naming the loops, the numbers of
 /// unknowns and the ranks.
 MobilityReport checkStartMobility(const RunConfig& config, std::string* message = nullptr);
+
+/// How step 1 starts (README "Assembly without estimates"): whether a closed pose was found
+/// (from the estimates, or by the assembly search), the mobility verdict there (only when
+/// closed), and the message: "ok", what is wrong with the mobility, or, when nothing closed, how
+/// far the loops stayed open. Throws InputError for a motion.assembly branch that was not found.
+struct StartCheck {
+  bool closed = false;
+  MobilityReport mobility;
+  std::string message;
+};
+StartCheck checkStart(const RunConfig& config);
 
 /// Human-readable topology: tree, loops, driven and unknown variables, mobility (`mlrobot check`).
 std::string describeTopology(const RunConfig& config);

@@ -4,6 +4,7 @@
 
 #include <mixedloop/actuation.hpp>
 #include <mixedloop/analysis.hpp>
+#include <mixedloop/assembly.hpp>
 #include <mixedloop/data.hpp>
 #include <mixedloop/dynamics.hpp>
 #include <mixedloop/errors.hpp>
