@@ -648,9 +648,18 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
       outcome.failure = res;
       outcome.failed_step = step;
       outcome.message = above_bound.empty() ? failureText(model, task, config.solver, res, step) : above_bound;
-      if (step == 1 && !first.closed) {  // no mobility verdict without a closed pose: how far it stayed open
-        const std::string tail = completeText(step);
-        outcome.message.insert(outcome.message.size() - tail.size(), "; " + first.open_text);
+      if (step == 1 && !first.closed && above_bound.empty()) {
+        // No pose closed, by Newton from the estimates or by the search: how far the loops stayed
+        // open, not why Newton from the estimates stopped (a singular zero pose is no dead point).
+        const auto& loop = model.loops[static_cast<std::size_t>(res.loop)];
+        std::ostringstream m;
+        m.precision(3);
+        m << "step 1: loop " << quoted(loop.name) << " (cut joint "
+          << quoted(model.joints[static_cast<std::size_t>(loop.cut_joint)].name) << "): no convergence: "
+          << first.open_text << " (Newton from the estimates: " << toString(res.status) << " after "
+          << res.iterations << " iterations, residual " << res.residual << ", sigma_min/sigma_max " << res.sigma_min
+          << ")" << completeText(step);
+        outcome.message = m.str();
       }
       break;
     }
