@@ -603,7 +603,7 @@ std::string startText(const RunParts& run, const StartPose& sp)
     }
     return t;
   }
-  if (!sp.closed) return "not determined: the loops did not close on step 1; " + sp.open_text;
+  if (!sp.closed) return "no verdict: the loops did not close on step 1; " + sp.open_text;
   return "ok";
 }
 
