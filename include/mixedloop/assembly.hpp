@@ -173,7 +173,8 @@ AssemblyResultTpl<S> findAssemblies(const ModelTpl<S>& model, const ActuationTpl
   const S pi = S(3.14159265358979323846);
   const S bound = std::max(settings.tolerance, S(options.residual_bound));
   VectorXTpl<S> x = q;
-  for (int k = 0; k <= options.max_starts; ++k) {
+  const int last = nu == 0 ? 0 : options.max_starts;  // nothing to sample without unknowns
+  for (int k = 0; k <= last; ++k) {
     x = q;
     if (k > 0)
       for (int i = 0; i < nu; ++i) {

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <regex>
@@ -49,13 +50,22 @@ RunConfig parse(const nlohmann::json& j, const std::string& name)
 
 double wrap(double a) { return a - 2 * kPi * std::floor((a + kPi) / (2 * kPi)); }
 
-/// The closed poses at step 1 of a configuration, by findAssemblies.
-AssemblyResult branchesOf(const RunConfig& c)
+/// The closed poses at step 1 of a configuration, by findAssemblies; `seconds` its wall time
+/// (the best of 5).
+AssemblyResult branchesOf(const RunConfig& c, double* seconds = nullptr)
 {
   VectorX q = c.q_start, qd = VectorX::Zero(c.model.nv()), qdd = qd;
   setDrivenState(c.motion, 1, q, qd, qdd);
   Data data(c.model, c.actuation);
-  return findAssemblies(c.model, c.actuation, data, q, c.solver);
+  AssemblyResult a;
+  double best = 1e300;
+  for (int i = 0; i < (seconds ? 5 : 1); ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    a = findAssemblies(c.model, c.actuation, data, q, c.solver);
+    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  if (seconds) *seconds = best;
+  return a;
 }
 
 int var(const Model& m, const std::string& joint) { return m.joints[static_cast<std::size_t>(m.findJoint(joint))].var_theta; }
@@ -163,7 +173,9 @@ void eachBranchAsFromEstimates(const std::string& name)
 TEST_CASE("a four-bar without estimates: both closed-form branches, listed by mlrobot check")
 {
   const RunConfig c = loadRunConfig(kData + "four_bar.json");
-  const AssemblyResult a = branchesOf(c);
+  double seconds = 0;
+  const AssemblyResult a = branchesOf(c, &seconds);
+  std::printf("four-bar: findAssemblies, %d starts, in %.3g ms (best of 5; not asserted)\n", a.starts, 1e3 * seconds);
   REQUIRE(a.poses.size() == 2);
   // Closed form (DH, frames at the distal ends): B on the crank, D = (-ground, 0), C where the
   // coupler and rocker circles meet; relative angles from the absolute ones.
@@ -190,7 +202,9 @@ TEST_CASE("a four-bar without estimates: both closed-form branches, listed by ml
 TEST_CASE("a five-bar driven at two joints, without estimates: both closed-form branches")
 {
   const RunConfig c = loadRunConfig(kData + "five_bar.json");
-  const AssemblyResult a = branchesOf(c);
+  double seconds = 0;
+  const AssemblyResult a = branchesOf(c, &seconds);
+  std::printf("five-bar: findAssemblies, %d starts, in %.3g ms (best of 5; not asserted)\n", a.starts, 1e3 * seconds);
   REQUIRE(a.poses.size() == 2);
   const double a1 = 1, a2 = 2, a3 = 2, a4 = 1, a5 = 1.5, t1 = 100 * kDeg, t5 = 120 * kDeg;
   const Eigen::Vector2d B(a1 * std::cos(t1), a1 * std::sin(t1));
@@ -210,7 +224,9 @@ TEST_CASE("a five-bar driven at two joints, without estimates: both closed-form 
 TEST_CASE("a spatial RSUR loop without estimates: every branch puts the rod's end on a closed-form point, both are reached")
 {
   const RunConfig c = loadRunConfig(kData + "spatial_rsur.json");
-  const AssemblyResult a = branchesOf(c);
+  double seconds = 0;
+  const AssemblyResult a = branchesOf(c, &seconds);
+  std::printf("spatial RSUR: findAssemblies, %d starts, in %.3g ms (best of 5; not asserted)\n", a.starts, 1e3 * seconds);
   REQUIRE(a.poses.size() >= 2);
   // The rod's end C is on the rocker's circle (plane x = 0, centre (0, 2, 2), radius 2) and 3
   // from the crank's tip B = (cos phi, sin phi, 0): 4 (2 - sin phi) cos psi + 8 sin psi = 4 sin phi - 4.
@@ -331,4 +347,39 @@ TEST_CASE("a driven pair that is not independent gets both faults and the joints
   CHECK(!has(u.err, "over-determined"));
   CHECK(has(u.err, "drive 1 more of its joints, e.g. '"));
   for (const char* j : {"'j2' (", "'j3' (", "'j4' (", "'j5' ("}) CHECK(has(u.err, j));
+}
+
+TEST_CASE("following the mobility advice gives a determined loop")
+{
+  for (const std::string path : {std::string(MIXEDLOOP_SOURCE_DIR) + "/data/invalid/under_determined.json",
+                                 kData + "driven_wrong.json"}) {
+    INFO(path);
+    const RunConfig c = loadRunConfig(path);
+    const Model& m = c.model;
+    // A closed pose of the mechanism: every loop joint released.
+    const Actuation free = makeActuation(m, {});
+    Data data(m, free);
+    const AssemblyResult a = findAssemblies(m, free, data, c.q_start, c.solver);
+    REQUIRE(!a.poses.empty());
+    const VectorX& q = a.poses.front().q;
+    const MobilityReport r = checkMobility(m, c.actuation, q);
+    REQUIRE(!r);
+    CHECK(r.under_determined);
+    CHECK(static_cast<int>(r.drive_set.size()) == r.unknowns - r.rank_unknown);
+    CHECK(static_cast<int>(r.release_set.size()) == r.rank_all - r.rank_unknown);
+    std::vector<std::string> driven;
+    for (int v : c.actuation.driven_variables)
+      if (std::find(r.release_set.begin(), r.release_set.end(), v) == r.release_set.end())
+        driven.push_back(m.joints[static_cast<std::size_t>(m.variables[static_cast<std::size_t>(v)].joint)].name);
+    for (int v : r.drive_set) driven.push_back(m.joints[static_cast<std::size_t>(m.variables[static_cast<std::size_t>(v)].joint)].name);
+    const Actuation fixed = makeActuation(m, driven);
+    CHECK(checkMobility(m, fixed, q).kind == MobilityReport::Kind::Ok);
+    // Every other suggested joint does as well as the first (any unknown with a share).
+    for (int v : r.would_drive) {
+      std::vector<std::string> alt(driven.begin(), driven.end() - static_cast<long>(r.drive_set.size()));
+      if (r.drive_set.size() != 1) break;
+      alt.push_back(m.joints[static_cast<std::size_t>(m.variables[static_cast<std::size_t>(v)].joint)].name);
+      CHECK(checkMobility(m, makeActuation(m, alt), q).kind == MobilityReport::Kind::Ok);
+    }
+  }
 }
