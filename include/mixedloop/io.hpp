@@ -113,10 +113,12 @@ Model loadUrdfModel(const std::string& urdf_path);
 ModelBuilder parseUrdfBuilder(const std::string& urdf_text, const std::string& urdf_path);
 Model parseUrdfModel(const std::string& urdf_text, const std::string& urdf_path);
 
-/// The mobility check of DESIGN.md section 2 at the start of the run: the loops are first closed
-/// from the estimates with the step-1 driven values, then the ranks are taken where the closure
-/// ended. `message` (if given) receives "ok" or what is wrong, naming the loops, the numbers of
-/// unknowns and the ranks.
+/// The mobility check of DESIGN.md section 2 at the start of the run, at a closed pose: the loops
+/// are first closed from the estimates with the step-1 driven values, else by the assembly search
+/// (checkStart); the ranks are taken at the pose found. `message` (if given) receives "ok", what
+/// is wrong (naming the loops, the numbers of unknowns, the ranks and the joints to drive or
+/// release), or, when nothing closed (the report is then Ok: no verdict), how far the loops
+/// stayed open. Throws InputError for a motion.assembly branch that the search does not find.
 MobilityReport checkStartMobility(const RunConfig& config, std::string* message = nullptr);
 
 /// How step 1 starts (README "Assembly without estimates"): whether a closed pose was found
@@ -155,7 +157,7 @@ struct RunOutcome {
   int steps_completed = 0;        ///< complete steps written
   LoopClosureResult failure;      ///< status Ok when every step completed
   int failed_step = 0;            ///< the step that failed (0 if none)
-  MobilityReport mobility;        ///< the check on step 1
+  MobilityReport mobility;        ///< the check on step 1 (Ok too when no pose closed: no verdict)
   std::string message;            ///< what went wrong, naming the step and the loop
   /// Non-zero if the run was stopped between two steps by the stop flag (its value: the CLI's
   /// SIGINT / SIGTERM handlers store the signal number); failed_step is then the step not run.
