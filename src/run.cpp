@@ -169,6 +169,9 @@ std::string failureText(const Model& model, const Actuation& task, const RunConf
       << res.sigma_min << "; dead-point tolerance " << config.solver.dead_point_tolerance << ")";
     if (res.status == SolveStatus::DeadPoint)
       s << ": the loop Jacobian loses rank there (a locking position); the driven motion cannot go past it";
+    else if (res.too_far)
+      s << ": the driven values moved too far in one step to be followed in " << detail::kMaxPieceTries
+        << " tries of a substep (use smaller increments)";
     else
       s << ": the corrector did not converge beyond it, residual " << res.residual;
     s << completeText(step);
@@ -414,6 +417,12 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+/// A pose counts as closed for the mobility verdict and the assembly search when every group's
+/// scaled residual is within the larger of solver.tolerance and this, whatever the closure's
+/// status: an under-determined loop (sigma_min 0) or a dead point still closes, and its verdict
+/// needs the pose.
+constexpr double kClosedResidual = 1e-9;
+
 bool closedByResidual(const Actuation& task, const Data& data, const VectorX& q, double bound)
 {
   int loop = -1;
@@ -424,7 +433,7 @@ bool closedByResidual(const Actuation& task, const Data& data, const VectorX& q,
 AssemblyOptions assemblyOptions() 
 {
   AssemblyOptions o;
-  o.residual_bound = kMaxAcceptedResidual;
+  o.residual_bound = kClosedResidual;
   return o;
 }
 
@@ -526,7 +535,7 @@ StartPose findStart(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
   const Model& model = run.model;
   const Actuation& task = run.task;
   const RunConfig& config = run.config;
-  const double bound = std::max(config.solver.tolerance, kMaxAcceptedResidual);
+  const double bound = std::max(config.solver.tolerance, kClosedResidual);
   StartPose sp;
   q = config.q_start;
   qd.setZero();

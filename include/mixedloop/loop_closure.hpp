@@ -43,6 +43,9 @@ template <typename S> struct LoopClosureResultTpl {
   bool between_steps = false;
   S fraction = S(1);
   S sigma_before = S(0);
+  /// The failed step moved its driven values too far to be followed (more than
+  /// detail::kMaxPieceTries tries of a piece).
+  bool too_far = false;
   explicit operator bool() const { return status == SolveStatus::Ok; }
 };
 
@@ -274,6 +277,10 @@ constexpr double kMinDrivenPiece = 1e-11;
 constexpr double kLimitSigma = 1e-3;
 /// Line search of the corrector: the full Newton step halved at most this many times.
 constexpr int kMaxStepHalvings = 16;
+/// A step is followed in at most this many tries of a piece (taken or not): some 500 pieces of
+/// at most kMaxPredictedChange, several turns of a crank in one step. Beyond, the driven values
+/// moved too far in one step to be followed (the step fails, never a jump).
+constexpr int kMaxPieceTries = 1000;
 
 /// First-order predictor of a warm start: the unknowns start from the group's last solution,
 /// moved along the solution curve by the change of the driven values, dq_u = -J_u^+ J_d dq_d, on
@@ -522,6 +529,7 @@ template <typename S> struct GroupStepTpl {
   S sigma = S(0);       ///< at the solution (or at the last closed point before a failure)
   S sigma_low = S(1);   ///< the smallest on the way
   S sigma_before = S(0);  ///< at the last solution, where a warm step starts
+  bool too_far = false;   ///< ended after kMaxPieceTries tries (NoConvergence)
 };
 
 /// Keeps the closed solution in q as the group's last one (the predictor's base).
@@ -612,10 +620,12 @@ GroupStepTpl<S> assembleGroup(const ModelTpl<S>& model, const ActuationTpl<S>& t
     }
   }
   step.sigma = step.sigma_low = sigmaRatio(g);
-  if (!converged)
-    step.end = StepEnd::NoConvergence;
-  else if (step.sigma < settings.dead_point_tolerance)
+  // A rank loss is a dead point whether or not Newton reached the tolerance: at an exact fold it
+  // converges only linearly.
+  if (step.sigma < settings.dead_point_tolerance)
     step.end = StepEnd::LimitPosition;
+  else if (!converged)
+    step.end = StepEnd::NoConvergence;
   if (step.end == StepEnd::Closed) {
     keepSolution(mg, g, q, step.sigma);
     crossedChangePoint(model, mg, data, g, false);
@@ -629,7 +639,8 @@ GroupStepTpl<S> assembleGroup(const ModelTpl<S>& model, const ActuationTpl<S>& t
 /// small beside the prediction (kMaxCorrectionRatio: no jump to another branch). Otherwise the
 /// piece is halved and tried again from the last solution; a taken piece doubles the next. The
 /// step ends closed at q's driven values, or, when the piece falls below kMinDrivenPiece, at a
-/// limit position (or a failed corrector) between the last solution and them; the Data is then at
+/// limit position (or a failed corrector, or after kMaxPieceTries tries) between the last solution
+/// and them; the Data is then at
 /// the last closed point, the driven entries of q as given.
 template <typename S, typename VecQ>
 GroupStepTpl<S> continueGroup(const ModelTpl<S>& model, const ActuationTpl<S>& task,
@@ -647,7 +658,7 @@ GroupStepTpl<S> continueGroup(const ModelTpl<S>& model, const ActuationTpl<S>& t
   }
   const S min_piece = span > S(0) ? S(kMinDrivenPiece) / span : S(1);
   S done = S(0), piece = S(1);
-  for (;;) {
+  for (int tries = 1;; ++tries) {
     const bool last = piece >= S(1) - done;
     const S to = last ? S(1) : done + piece;
     for (std::size_t di = 0; di < mg.driven.size(); ++di) {
@@ -677,10 +688,11 @@ GroupStepTpl<S> continueGroup(const ModelTpl<S>& model, const ActuationTpl<S>& t
       if (last) return step;
       ++step.substeps;
       piece *= S(2);
-      continue;
     }
-    if (piece <= min_piece || !(span > S(0))) {
-      step.end = step.sigma_low < S(kLimitSigma) ? StepEnd::LimitPosition : StepEnd::NoConvergence;
+    step.too_far = tries >= kMaxPieceTries;
+    if (taken && !step.too_far) continue;
+    if (piece <= min_piece || !(span > S(0)) || step.too_far) {
+      step.end = step.sigma_low < S(kLimitSigma) && !step.too_far ? StepEnd::LimitPosition : StepEnd::NoConvergence;
       step.fraction = done;
       step.sigma = g.sigma;
       restoreSolution(model, task, mg, data, g, q);
@@ -784,6 +796,7 @@ template <typename S, typename VecQ>
       result.between_steps = warm;
       result.fraction = step.fraction;
       result.sigma_before = step.sigma_before;
+      result.too_far = step.too_far;
     }
     result.iterations = std::max(result.iterations, step.iterations);
     result.substeps += step.substeps;

@@ -338,3 +338,32 @@ TEST_CASE("a four-bar turned for a million steps closes every step to the tolera
   CHECK(failed == 0);
   CHECK(worst <= c.solver.tolerance);
 }
+
+TEST_CASE("a step too large to follow fails after the tries of a substep, never jumping", "[continuation][too-far]")
+{
+  // 1e5 rad of crank in one step would take some 1e6 pieces: the step stops after
+  // detail::kMaxPieceTries tries, as a failure between the steps, with the Data at the last closed
+  // point (a second step back near it closes again, warm from there).
+  const FourBarDims dims;
+  const Mechanism<double> mech = fourBar<double>(dims, Placement::Dh);
+  const Model& m = mech.model;
+  const auto maps = fourBarVariables(Placement::Dh);
+  Data data(m, mech.task);
+  const int o2 = var(m, "O2");
+  const Motion1 crank{0.3, 0, 0};
+  const FourBarSolution cf = fourBarClosedForm(dims, crank, +1);
+  VectorX q = estimateFrom<double>(m, mech.task, maps, {crank, cf.t3, cf.t4}, 0.05);
+  VectorX qd = VectorX::Zero(m.nv()), qdd = qd;
+  REQUIRE(analyzeKinematics(m, mech.task, data, q, qd, qdd));
+  q[o2] = 0.3 + 1e5;
+  const LoopClosureResult r = analyzeKinematics(m, mech.task, data, q, qd, qdd);
+  CHECK(r.status == SolveStatus::NoConvergence);
+  CHECK(r.between_steps);
+  CHECK(r.too_far);
+  CHECK(r.fraction < 1e-3);
+  CHECK(q[o2] == 0.3 + 1e5);  // the driven entries as given
+  // The Data was left cold: new estimates (the closed form) close again.
+  q = estimateFrom<double>(m, mech.task, maps, {crank, cf.t3, cf.t4}, 0.05);
+  REQUIRE(analyzeKinematics(m, mech.task, data, q, qd, qdd));
+  CHECK(positionError(m, q, maps, {crank, cf.t3, cf.t4}) < 1e-9);
+}
