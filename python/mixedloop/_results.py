@@ -91,7 +91,8 @@ class Table:
         for c, name in enumerate(self.columns):
             if self.codes and self.codes[c]:
                 missing = np.isnan(flat[:, c])
-                texts = np.array(self.codes[c] + [None], dtype=object)
+                # As pandas reads the CSV: the empty text is a missing value (NaN).
+                texts = np.array([t if t else np.nan for t in self.codes[c]] + [np.nan], dtype=object)
                 data[name] = texts[np.where(missing, len(self.codes[c]), flat[:, c]).astype(np.int64)]
             elif self.integer_columns[c]:
                 missing = np.isnan(flat[:, c])

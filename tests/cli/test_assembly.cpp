@@ -321,7 +321,10 @@ TEST_CASE("without estimates a Drake-style four-bar assembles; a loop that close
     INFO(cmd << ": " << rc.out << rc.err);
     CHECK(rc.exit_code == 4);
     CHECK(has(rc.err, "no assembled pose at the step-1 driven values"));
-    CHECK(has(rc.err, "stayed open by 1.61 at loop 'j4'"));
+    // How far the closest start stayed open is where its damped Newton stopped (a local minimum
+    // of the residual), not a property of the mechanism: only its form is checked.
+    CHECK(has(rc.err, "the closest stayed open by "));
+    CHECK(has(rc.err, " at loop 'j4' (scaled residual "));
     CHECK(has(rc.err, "the step-1 driven values are outside the mechanism's range"));
     CHECK(!has(rc.err, "determined"));  // no mobility verdict
   }

@@ -87,7 +87,11 @@ void checkSameStep(const RunArrays& a, int step, const RunArrays& b, double tol)
       for (int c = 0; c < x.layout.columns(); ++c) {
         if (!x.layout.present[static_cast<std::size_t>(r * x.layout.columns() + c)]) continue;
         const double u = x.at(step, r, c), v = y.at(0, r, c);
-        if (x.layout.number_columns[static_cast<std::size_t>(c)] == "iterations") continue;  // warm starts differ
+        const std::string& name = x.layout.number_columns[static_cast<std::size_t>(c)];
+        if (name == "iterations" || name == "substeps") continue;  // warm starts differ
+        // sigma_min / sigma_max scales translation by the loops' size as each run assembled them on
+        // its own step 1 (README "The loop solver"): a run of one step at this instant has its own.
+        if (name == "sigma_min") continue;
         INFO(tableName(static_cast<Table>(t)) << " row " << r << " column " << x.layout.number_columns[static_cast<std::size_t>(c)]
                                               << ": " << u << " against " << v);
         // The residual is a closure's own rounding: compared to the solver tolerance's size.

@@ -441,7 +441,9 @@ TEST_CASE("a loop that cannot close is reported as NoConvergence", "[loop_closur
   const LoopClosureResult res = solveLoopClosure(m, task, data, q);
   CHECK(res.status == SolveStatus::NoConvergence);
   CHECK(res.loop == 0);
-  CHECK(res.iterations == SolverSettings{}.max_iterations);
+  // Damped Newton stops where no step along its direction lowers the residual (the tilt left),
+  // before the iteration limit.
+  CHECK(res.iterations <= SolverSettings{}.max_iterations);
   CHECK(res.residual > 0.05 * m.loops[0].length_scale);  // at least the part of the tilt left
   CHECK(res.sigma_min > 1e-3);
 }

@@ -113,7 +113,10 @@ TEST_CASE("runInMemory holds the numbers of the CSV tables, row by row")
         for (int col = 0; col < l.columns(); ++col) {
           const std::string& field = row.at(l.number_columns[static_cast<std::size_t>(col)]);
           const double x = a.at(step, r, col);
-          if (field.empty()) {
+          const auto& codes = l.codes[static_cast<std::size_t>(col)];
+          if (!codes.empty() && !std::isnan(x)) {
+            CHECK(field == codes[static_cast<std::size_t>(x)]);  // a column written as text (solver's note)
+          } else if (field.empty()) {
             CHECK(std::isnan(x));
             CHECK_FALSE(l.present[static_cast<std::size_t>(r * l.columns() + col)]);
           } else {

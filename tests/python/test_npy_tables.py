@@ -95,6 +95,10 @@ def compare_tables(csv_dir, npy_dir):
                 assert cells[key] == values[i % entry["rows_per_step"]], (name, i, key)
             for j, column in enumerate(columns):
                 text, x = cells[column], array[i, j]
+                codes = entry.get("codes", {}).get(column)
+                if codes is not None:  # written as text in the CSV: the code's text (solver's note)
+                    assert not np.isnan(x) and text == codes[int(x)], (name, i, column, text, x)
+                    continue
                 if text == "":
                     assert np.isnan(x), (name, i, column)
                 else:

@@ -72,7 +72,13 @@ def first_mismatch(table, rows):
             return f"row {i}: {row[:1 + nl]} vs step {s + 1} labels {table.labels[r]}"
         for c, text in enumerate(row[1 + nl:]):
             v = float(table.values[s, r, c])
-            same = np.isnan(v) if text == "" else (
+            codes = table.codes[c] if table.codes else []
+            if codes:  # a column the CSV writes as text (the solver's note): the code's text
+                same = not np.isnan(v) and codes[int(v)] == text
+            elif text == "":
+                same = np.isnan(v)
+            else:
+                same = (
                 float(text) == v and ml.format_number(v) == text
                 and np.float64(float(text)).tobytes() == np.float64(v).tobytes())
             if not same:
@@ -90,7 +96,9 @@ def check_table(table, csv_path, steps):
     mismatch = first_mismatch(table, rows)
     assert mismatch is None, f"{csv_path.name}: {mismatch}"
     if rows:
-        empty = np.array([[f == "" for f in row[1 + len(table.label_columns):]] for row in rows[:table.rows]])
+        coded = [bool(table.codes and table.codes[c]) for c in range(len(table.columns))]
+        empty = np.array([[f == "" and not coded[c] for c, f in enumerate(row[1 + len(table.label_columns):])]
+                          for row in rows[:table.rows]])
         assert np.array_equal(table.present, ~empty)
 
 
