@@ -313,11 +313,11 @@ function unitOf(table, column, row) {
 /// The columns of a table grouped into plots: x, y, z components of one vector (x / y / z,
 /// vx / vy / vz, alpha_x / alpha_y / alpha_z, fx / fy / fz) share a plot, every other column has
 /// its own; `time` is the x axis, not a plot.
-function plotGroups(columns) {
+function plotGroups(columns, codes) {
   const groups = [];
   const taken = new Set();
   for (const c of columns) {
-    if (taken.has(c) || c === 'time') continue;
+    if (taken.has(c) || c === 'time' || (codes && c in codes)) continue;  // a text column: not a plot
     const m = /^(.*?)(_?)([xyz])$/.exec(c);
     if (m) {
       const parts = ['x', 'y', 'z'].map(a => m[1] + m[2] + a);
@@ -423,7 +423,7 @@ function tableCard(table, heading, rowText) {
   const draw = () => {
     dropPlots(mine);
     const r = Number(select.value);
-    for (const g of plotGroups(t.number_columns)) {
+    for (const g of plotGroups(t.number_columns, t.codes)) {
       const cols = g.columns.map(c => t.number_columns.indexOf(c));
       const ys = cols.map(c => series(table, r, c));
       const names = g.columns.slice();

@@ -422,9 +422,14 @@ std::string dataJson(const RunConfig& config, const TableValues& values, const R
         row.push_back(l.labels[static_cast<std::size_t>(r) * l.label_columns.size() + c]);
       labels.push_back(row);
     }
+    json codes = json::object();  // columns written as text (the solver's note): not plotted
+    for (int c = 0; c < l.columns(); ++c)
+      if (!l.codes[static_cast<std::size_t>(c)].empty())
+        codes[l.number_columns[static_cast<std::size_t>(c)]] = l.codes[static_cast<std::size_t>(c)];
     tables[tableName(static_cast<Table>(t))] = {{"label_columns", l.label_columns},
                                                 {"number_columns", l.number_columns},
-                                                {"labels", labels}};
+                                                {"labels", labels},
+                                                {"codes", codes}};
   }
   meta["tables"] = tables;
   meta["summary"] = summaryJson(summary);

@@ -194,6 +194,8 @@ def test_plots_hold_the_tables(mlrobot, browser, tmp_path, config):
                 c = header.index(name)
                 if all(rows[k * nrows + r][c] == "" for k in range(len(steps))):
                     continue
+                if name in layout["codes"]:  # a text column (the solver's note) is not plotted
+                    continue
                 assert (t, r, name) in covered, (t, r, name)
     if compare:  # every actuator, in each robot that has it
         for a, act in enumerate(compare["actuators"]):
