@@ -932,7 +932,17 @@ std::string describeTopology(const RunConfig& config)
       s << ic.dimension << " indeterminate component" << (ic.dimension > 1 ? "s" : "")
         << " of the wrench at cut joint " << quoted(m.joints[static_cast<std::size_t>(loop.cut_joint)].name);
       if (!comps.empty()) s << " (" << list(comps) << " in its joint frame)";
-      s << ": set to zero (minimum norm), carried by the loop's tree joints\n";
+      // Every joint of the loop shares them: the reactions' least squares (README "Out-of-plane
+      // loads on a planar loop").
+      std::vector<std::string> joints;
+      for (int j = 0; j < m.njoints(); ++j) {
+        bool in_loop = j == loop.cut_joint;
+        for (const auto& entry : m.joints[static_cast<std::size_t>(j)].loops)
+          if (entry.first == ic.loop) in_loop = true;
+        if (in_loop) joints.push_back(quoted(m.joints[static_cast<std::size_t>(j)].name));
+      }
+      s << ": a convention, not a result: shared by the least squares of the reactions at "
+        << list(joints) << "\n";
     }
   }
   s << "steps: " << config.steps << "\n";

@@ -33,6 +33,11 @@ template <typename S> struct LoopGroupTpl {
   std::vector<int> place_cut;
   /// unknowns x loops, row-major: the sign of the unknown's joint in each loop (0: not in it).
   std::vector<int> statics_sign;
+  /// The tree joints of the group's loops (each once, in tree order), over whose reactions, with
+  /// the cut joints', the statics chooses its indeterminate components (dynamics.hpp).
+  std::vector<int> loop_tree_joints;
+  /// loop_tree_joints x loops, row-major: the joint's sign in each loop (0: not in it).
+  std::vector<int> loop_tree_sign;
 
   int rows() const { return 6 * static_cast<int>(loops.size()); }
   int nu() const { return static_cast<int>(unknowns.size()); }
@@ -40,7 +45,7 @@ template <typename S> struct LoopGroupTpl {
 
   template <typename T> LoopGroupTpl<T> cast() const
   {
-    return {loops, unknowns, driven, T(scale), place_tree, place_cut, statics_sign};
+    return {loops, unknowns, driven, T(scale), place_tree, place_cut, statics_sign, loop_tree_joints, loop_tree_sign};
   }
 };
 
@@ -223,18 +228,36 @@ template <typename S> void buildPlacementLists(const ModelTpl<S>& model, Actuati
     if (!covered[static_cast<std::size_t>(tj)]) a.place_rest.push_back(tj);
 }
 
-/// Per group: the sign of every unknown's joint in every loop of the group.
+/// Per group: the sign of every unknown's joint in every loop of the group, and the tree joints
+/// of its loops with their signs.
 template <typename S> void buildStaticsSigns(const ModelTpl<S>& model, ActuationTpl<S>& a)
 {
   for (auto& g : a.groups) {
     const int nu = g.nu();
     const int nl = static_cast<int>(g.loops.size());
+    const auto signsOf = [&](int joint, int* row) {
+      bool any = false;
+      for (const auto& [loop, sign] : model.joints[static_cast<std::size_t>(joint)].loops)
+        for (int li = 0; li < nl; ++li)
+          if (g.loops[static_cast<std::size_t>(li)] == loop) {
+            row[li] = sign;
+            any = true;
+          }
+      return any;
+    };
     g.statics_sign.assign(static_cast<std::size_t>(nu * nl), 0);
     for (int u = 0; u < nu; ++u) {
       const int joint = model.variables[static_cast<std::size_t>(g.unknowns[static_cast<std::size_t>(u)])].joint;
-      for (const auto& [loop, sign] : model.joints[static_cast<std::size_t>(joint)].loops)
-        for (int li = 0; li < nl; ++li)
-          if (g.loops[static_cast<std::size_t>(li)] == loop) g.statics_sign[static_cast<std::size_t>(u * nl + li)] = sign;
+      signsOf(joint, g.statics_sign.data() + static_cast<std::size_t>(u * nl));
+    }
+    g.loop_tree_joints.clear();
+    g.loop_tree_sign.clear();
+    std::vector<int> row(static_cast<std::size_t>(nl));
+    for (int tj : model.tree_order) {
+      std::fill(row.begin(), row.end(), 0);
+      if (!signsOf(tj, row.data())) continue;
+      g.loop_tree_joints.push_back(tj);
+      g.loop_tree_sign.insert(g.loop_tree_sign.end(), row.begin(), row.end());
     }
   }
 }

@@ -112,7 +112,9 @@ template <typename S> struct GroupDataTpl {
 
 /// Workspace of the statics of one loop group: the passive-joint conditions A w = b on the
 /// wrenches w of its cut joints (per loop: force, and moment about the cut joint's origin divided
-/// by the group's length scale), solved for the minimum-norm w through a QR of A^T.
+/// by the task's length scale), solved through a QR of A^T; where A leaves a null space (a planar
+/// loop's out-of-plane components), the solution of least squares over the reactions of the
+/// loops' joints (dynamics.hpp).
 template <typename S> struct GroupStaticsTpl {
   using MatrixX = MatrixXTpl<S>;
   using VectorX = VectorXTpl<S>;
@@ -121,9 +123,16 @@ template <typename S> struct GroupStaticsTpl {
   VectorX b;    ///< unknowns
   VectorX w;    ///< 6 loops: the scaled cut-joint wrenches
   detail::PivotedQRTpl<S> qr;
+  /// Where the statics is indeterminate: H of the reactions' squared sum w^T H w + 2 g^T w, then
+  /// its Cholesky factor; g, then L^-1 g (dynamics.hpp).
+  MatrixX hessian;
+  VectorX gradient;
+  VectorX loop_sums;  ///< 10 per loop: the sums its block of H is made of
 
   GroupStaticsTpl(int nu, int nl)
-      : At(MatrixX::Zero(6 * nl, nu)), b(VectorX::Zero(nu)), w(VectorX::Zero(6 * nl)), qr(6 * nl, nu)
+      : At(MatrixX::Zero(6 * nl, nu)), b(VectorX::Zero(nu)), w(VectorX::Zero(6 * nl)), qr(6 * nl, nu),
+        hessian(MatrixX::Zero(6 * nl, 6 * nl)), gradient(VectorX::Zero(6 * nl)),
+        loop_sums(VectorX::Zero(10 * nl))
   {
   }
 };

@@ -9,9 +9,11 @@
 // joint j (with the loop's signs); passive joints carry no effort along their axes, which is a
 // small linear system A w = b per loop group, one row per passive variable. A planar loop leaves
 // the out-of-plane components of w (force along the normal, moments about in-plane axes) statically
-// indeterminate; the minimum-norm solution, taken over (force, moment about the cut joint origin /
-// L), sets them to zero, so that the loop's tree joints carry them (the thesis instead sends them to
-// the base joint; both agree when those loads are zero).
+// indeterminate: w = w_p + N z over the null space N of A. The rule that picks z does not depend
+// on which joint is the cut: z minimizes the sum, over every joint of the group's loops (tree and
+// cut joints), of |f_j|^2 + |m_j / L|^2, with m_j the reaction's moment about the joint's origin
+// and L the size of the assembled loops. The loads the loop cannot decide are thus shared evenly
+// by its joints (the thesis sends them to the base joint; both agree when those loads are zero).
 //
 // Wrenches inside are (force, moment about the base origin), paired with the base-frame twists of
 // kinematics.hpp: the power of wrench W on twist V is W . V.
@@ -178,11 +180,154 @@ template <typename S> void treeBackwardPass(const ModelTpl<S>& model, DataTpl<S>
   }
 }
 
+/// H block (a, b) += s K_a^T K_b for two different loops a, b through one joint (addLoopJoint).
+template <typename S>
+void addHessianBlock(GroupStaticsTpl<S>& st, int a, int b, const Vector3Tpl<S>& da, const Vector3Tpl<S>& db, S s, S c)
+{
+  auto h = st.hessian.template block<6, 6>(6 * a, 6 * b);
+  h.template topLeftCorner<3, 3>() += s * ((S(1) + da.dot(db)) * Matrix3Tpl<S>::Identity() - db * da.transpose());
+  h.template topRightCorner<3, 3>() -= (s * c) * spatial::skew(da);
+  h.template bottomLeftCorner<3, 3>() += (s * c) * spatial::skew(db);
+  h.template bottomRightCorner<3, 3>().diagonal().array() += s * c * c;
+}
+
+/// The sums a loop's diagonal block of H is made of (K^T K depends on d only through d and d d^T):
+/// the number of joints, sum d, and sum d d^T (xx, yy, zz, xy, xz, yz), in st.loop_sums.
+template <typename S> void addToLoopSums(GroupStaticsTpl<S>& st, int loop, const Vector3Tpl<S>& d)
+{
+  S* m = st.loop_sums.data() + 10 * loop;
+  m[0] += S(1);
+  m[1] += d.x();
+  m[2] += d.y();
+  m[3] += d.z();
+  m[4] += d.x() * d.x();
+  m[5] += d.y() * d.y();
+  m[6] += d.z() * d.z();
+  m[7] += d.x() * d.y();
+  m[8] += d.x() * d.z();
+  m[9] += d.y() * d.z();
+}
+
+/// H's diagonal block of a loop from its sums: sum K^T K = [n I + sum(|d|^2 I - d d^T), -c [sum d]x;
+/// c [sum d]x, n c^2 I].
+template <typename S> void addLoopBlock(GroupStaticsTpl<S>& st, int loop, S c)
+{
+  const S* m = st.loop_sums.data() + 10 * loop;
+  const S n = m[0], trace = m[4] + m[5] + m[6];
+  Matrix3Tpl<S> top;
+  top << n + trace - m[4], -m[7], -m[8], -m[7], n + trace - m[5], -m[9], -m[8], -m[9], n + trace - m[6];
+  const Matrix3Tpl<S> cross = c * spatial::skew(Vector3Tpl<S>(m[1], m[2], m[3]));
+  auto h = st.hessian.template block<6, 6>(6 * loop, 6 * loop);
+  h.template topLeftCorner<3, 3>() += top;
+  h.template topRightCorner<3, 3>() -= cross;
+  h.template bottomLeftCorner<3, 3>() += cross;
+  h.template bottomRightCorner<3, 3>().diagonal().array() += n * c * c;
+}
+
+/// Adds one tree joint of a loop group to the quadratic form of the reactions' squared sum in the
+/// scaled cut-joint wrenches x (reactionQuadraticForm): the joint's reaction, in (force, moment
+/// about its origin p / L), is Y = y0 + sum_l s_l K_l x_l with K_l = [I 0; [d_l]x c I],
+/// d_l = (o_l - p) / L, c = (the task's scale) / L; H += sum s_a s_b K_a^T K_b, g += sum s_a K_a^T y0.
+template <typename S>
+void addLoopJoint(const DataTpl<S>& data, const LoopGroupTpl<S>& mg, const int* signs,
+                  const Vector3Tpl<S>& p, const Vector6Tpl<S>& y0, S inv_l, S c, GroupStaticsTpl<S>& st)
+{
+  const int nl = static_cast<int>(mg.loops.size());
+  const auto offset = [&](int li) -> Vector3Tpl<S> {
+    return (data.oMj[static_cast<std::size_t>(mg.place_cut[static_cast<std::size_t>(li)])].translation() - p) * inv_l;
+  };
+  for (int a = 0; a < nl; ++a) {
+    const int sa = signs[a];
+    if (sa == 0) continue;
+    const Vector3Tpl<S> da = offset(a);
+    st.gradient.template segment<3>(6 * a) += S(sa) * (y0.template head<3>() - da.cross(y0.template tail<3>()));
+    st.gradient.template segment<3>(6 * a + 3) += S(sa) * c * y0.template tail<3>();
+    addToLoopSums(st, a, da);
+    for (int b = 0; b < nl; ++b)
+      if (b != a && signs[b] != 0) addHessianBlock(st, a, b, da, offset(b), S(sa * signs[b]), c);
+  }
+}
+
+/// a <- its Cholesky factor L (a = L L^T) in its lower triangle, for a symmetric positive
+/// definite a; N, when given, is its size (a single loop's 6, so that the loops unroll).
+template <int N, typename S> void choleskyInPlace(MatrixXTpl<S>& a)
+{
+  const Eigen::Index n = N == Eigen::Dynamic ? a.rows() : N;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    S d = a.coeff(j, j);
+    for (Eigen::Index k = 0; k < j; ++k) d -= a.coeff(j, k) * a.coeff(j, k);
+    d = std::sqrt(d);
+    a.coeffRef(j, j) = d;
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      S v = a.coeff(i, j);
+      for (Eigen::Index k = 0; k < j; ++k) v -= a.coeff(i, k) * a.coeff(j, k);
+      a.coeffRef(i, j) = v / d;
+    }
+  }
+}
+
+/// x <- L^-1 x, column by column, for the lower-triangular factor of choleskyInPlace.
+template <int N, typename S, typename X> void forwardSubstitute(const MatrixXTpl<S>& l, X& x)
+{
+  const Eigen::Index n = N == Eigen::Dynamic ? l.rows() : N;
+  for (Eigen::Index c = 0; c < x.cols(); ++c)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      S v = x.coeff(i, c);
+      for (Eigen::Index k = 0; k < i; ++k) v -= l.coeff(i, k) * x.coeff(k, c);
+      x.coeffRef(i, c) = v / l.coeff(i, i);
+    }
+}
+
+/// x <- L^-T x for the lower-triangular factor of choleskyInPlace.
+template <int N, typename S> void backSubstituteTransposed(const MatrixXTpl<S>& l, VectorXTpl<S>& x)
+{
+  const Eigen::Index n = N == Eigen::Dynamic ? l.rows() : N;
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    S v = x.coeff(i);
+    for (Eigen::Index k = i + 1; k < n; ++k) v -= l.coeff(k, i) * x.coeff(k);
+    x.coeffRef(i) = v / l.coeff(i, i);
+  }
+}
+
+/// The quadratic form of the reactions' squared sum over the joints of the group's loops (tree
+/// and cut joints), in the scaled cut-joint wrenches x: sum_j |Y_j|^2 = x^T H x + 2 g^T x + const
+/// (addLoopJoint), into st.hessian and st.gradient. H is positive definite: each loop's cut joint
+/// alone contributes K^T K, K invertible.
+template <typename S>
+void reactionQuadraticForm(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, const DataTpl<S>& data,
+                           GroupStaticsTpl<S>& st, S loop_size)
+{
+  const int nl = static_cast<int>(mg.loops.size());
+  const S inv_l = S(1) / loop_size, c = mg.scale * inv_l;
+  st.hessian.setZero();
+  st.gradient.setZero();
+  st.loop_sums.setZero();
+  for (std::size_t k = 0; k < mg.loop_tree_joints.size(); ++k) {
+    const int j = mg.loop_tree_joints[k];
+    const Vector3Tpl<S> p = jointOrigin(model, data, j);
+    const Vector6Tpl<S>& w0 = data.joint0[static_cast<std::size_t>(j)];
+    Vector6Tpl<S> y0;
+    y0.template head<3>() = w0.template head<3>();
+    y0.template tail<3>() = (w0.template tail<3>() - p.cross(w0.template head<3>())) * inv_l;
+    addLoopJoint(data, mg, mg.loop_tree_sign.data() + k * static_cast<std::size_t>(nl), p, y0, inv_l, c, st);
+  }
+  // A cut joint is in its own loop only, with sign +1, and transmits nothing but its wrench.
+  for (int li = 0; li < nl; ++li) {
+    const int cut = mg.place_cut[static_cast<std::size_t>(li)];
+    const Vector3Tpl<S> d_cut =
+        (data.oMj[static_cast<std::size_t>(cut)].translation() - jointOrigin(model, data, cut)) * inv_l;
+    addToLoopSums(st, li, d_cut);
+    addLoopBlock(st, li, c);
+  }
+}
+
 /// Statics of one loop group: the cut-joint wrenches for which its passive variables carry no
-/// effort, A w = b, minimum norm; written into data.joint0 of the cut joints.
+/// effort, A w = b; where that leaves components undetermined, the solution that minimizes the
+/// reactions' squared sum over the loops' joints (reactionQuadraticForm). Written into
+/// data.joint0 of the cut joints.
 template <typename S>
 void solveGroupStatics(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, DataTpl<S>& data,
-                       GroupStaticsTpl<S>& st)
+                       GroupStaticsTpl<S>& st, S loop_size)
 {
   const S scale = mg.scale;
   const int nl = static_cast<int>(mg.loops.size());
@@ -207,11 +352,35 @@ void solveGroupStatics(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, Data
       col.template tail<3>() = S(sign) * scale * xi.template tail<3>();
     }
   }
+  if (mg.nu() < mg.rows()) {
+    // Indeterminate (A has a null space of dimension rows - nu wherever J_u has full column rank):
+    // the solution of A w = b that minimizes the reactions' squared sum w^T H w + 2 g^T w. With
+    // H = L L^T, u = L^T w + L^-1 g and Y = L^-1 A^T, that is the minimum-norm u of
+    // Y^T u = b + Y^T L^-1 g, then w = L^-T (u - L^-1 g).
+    reactionQuadraticForm(model, mg, data, st, loop_size);
+    if (nl == 1) {
+      choleskyInPlace<6>(st.hessian);
+      forwardSubstitute<6>(st.hessian, st.At);
+      forwardSubstitute<6>(st.hessian, st.gradient);
+    } else {
+      choleskyInPlace<Eigen::Dynamic>(st.hessian);
+      forwardSubstitute<Eigen::Dynamic>(st.hessian, st.At);
+      forwardSubstitute<Eigen::Dynamic>(st.hessian, st.gradient);
+    }
+    for (Eigen::Index u = 0; u < st.b.size(); ++u) st.b.coeffRef(u) += st.At.col(u).dot(st.gradient);
+  }
   if (st.At.cols() > 0) {
     st.qr.compute(st.At);
     minNormSolveInPlace(st.qr, st.b, st.w);
   } else {
     st.w.setZero();
+  }
+  if (mg.nu() < mg.rows()) {
+    st.w -= st.gradient;
+    if (nl == 1)
+      backSubstituteTransposed<6>(st.hessian, st.w);
+    else
+      backSubstituteTransposed<Eigen::Dynamic>(st.hessian, st.w);
   }
   for (int li = 0; li < nl; ++li) {
     const int cut = model.loops[static_cast<std::size_t>(mg.loops[static_cast<std::size_t>(li)])].cut_joint;
@@ -241,7 +410,7 @@ void computeDynamics(const ModelTpl<S>& model, const ActuationTpl<S>& task, Data
   detail::linkNetWrenches(model, data, loads);
   detail::treeBackwardPass(model, data);
   for (std::size_t gi = 0; gi < task.groups.size(); ++gi)
-    detail::solveGroupStatics(model, task.groups[gi], data, data.statics[gi]);
+    detail::solveGroupStatics(model, task.groups[gi], data, data.statics[gi], data.groups[gi].scale);
   // Add the cut-joint wrenches along the tree paths of their loops.
   for (int ji : model.tree_order)
     for (const auto& [loop, sign] : model.joints[static_cast<std::size_t>(ji)].loops)

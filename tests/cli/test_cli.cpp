@@ -76,6 +76,11 @@ TEST_CASE("check prints the tree, the loops, driven and unknown joints and the m
   CHECK(has(r.out, "unknown variables: 3 ('3', '4', '10')"));
   CHECK(has(r.out, "degrees of freedom: 6"));
   CHECK(has(r.out, "mobility at step 1: ok"));
+  // The planar five-bar's out-of-plane components: named, said to be a convention, and the joints
+  // that share them listed.
+  CHECK(has(r.out, "statics of loop '11': 3 indeterminate components of the wrench at cut joint '11' (fz, mx, my in its "
+                   "joint frame): a convention, not a result: shared by the least squares of the reactions at '2', '3', "
+                   "'4', '10', '11'"));
 }
 
 TEST_CASE("check reports a mobility failure and exits 3")

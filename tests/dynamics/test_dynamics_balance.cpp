@@ -194,27 +194,5 @@ TEST_CASE("staticIndeterminacy: fz, mx, my for planar loops in z = const, nothin
   }
 }
 
-TEST_CASE("Out-of-plane loads on a planar loop: the cut joint carries none of the indeterminate components, the tree joints carry them")
-{
-  // DESIGN.md section 3: the minimum-norm solution sets the cut joint's fz, mx, my (its frame) to
-  // zero, so that the loop's tree joints carry them; the balance of every link still holds (the
-  // test above). The four-bar is cut at C, whose frame has z along the base's z.
-  for (const Example& ex : examples()) {
-    if (ex.name != "four-bar with out-of-plane loads") continue;
-    const Model& m = ex.robot.model;
-    Data data(m, ex.robot.task);
-    VectorX q = ex.run.q_start, qd = VectorX::Zero(m.nv()), qdd = qd;
-    const auto C = static_cast<std::size_t>(m.findJoint("C"));
-    const auto A = static_cast<std::size_t>(m.findJoint("A"));
-    for (int step = 1; step <= ex.run.steps; ++step) {
-      INFO("step " << step);
-      REQUIRE(runKinematics(ex.robot, ex.run, step, data, q, qd, qdd));
-      computeDynamics(m, ex.robot.task, data, ex.robot.loads);
-      double big = 0;
-      for (const Vector6& w : data.reaction) big = std::max(big, w.norm());
-      for (int k : {2, 3, 4}) CHECK(std::abs(data.reaction[C][k]) < 1e-12 * big);
-      // The ground joints take the out-of-plane load: the crank's pivot carries a force along z.
-      CHECK(std::abs(data.reaction[A][2]) > 1e-3 * big);
-    }
-  }
-}
+// How the indeterminate components are shared among the loop's joints (whichever is the cut):
+// test_dynamics_indeterminate.

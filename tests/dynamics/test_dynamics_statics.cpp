@@ -3,11 +3,17 @@
 // 1. Consistency with the library's own formulation (the first two TEST_CASEs): the passive-joint
 // conditions written out again from the kinematic state: for every unknown u of a loop group,
 // xi_u . W_u = 0, linear in the cut-joint wrenches w (per loop: force, moment about the cut
-// joint's origin / L, base axes), A w = b. The library solves it by its own QR of A^T; here A is
-// rebuilt with the same formula, from the same axes, cut-joint origins and the task's sign tables
-// (JointTpl::loops), and the solution must be the minimum-norm one: A w = b to rounding, and w
-// orthogonal to the null space of A (from an SVD of A). This shows that the solve does what its
-// formulation says, not that the formulation (or a sign table) is right.
+// joint's origin / L, base axes), A w = b. The library solves it by its own QR; here A is rebuilt
+// with the same formula, from the same axes, cut-joint origins and the task's sign tables
+// (JointTpl::loops), and the solution must be the one its rule for the indeterminate components
+// picks: A w = b to rounding, and, along every direction n of the null space of A (from an SVD
+// of A), the reactions' squared sum over the loops' joints stationary, sum_j Y_j . dY_j(n) = 0
+// (Y: force, moment about the joint origin / L). This shows that the solve does what its
+// formulation says, not that the formulation (or a sign table) is right
+// (test_dynamics_indeterminate validates the rule).
+//
+// (The order independence and the optimality of the rule against hand-written self-stresses are
+// in test_dynamics_indeterminate.)
 //
 // 2. An independent check by virtual work (the last TEST_CASE): the efforts must be the spanning
 // tree's Newton-Euler torques (the tests' reference mechanics) plus G^T lambda, with G the loop
@@ -39,7 +45,7 @@ namespace {
 
 struct StaticsCheck {
   double equations = 0;  ///< |A w - b| / |b|
-  double null_part = 0;  ///< |N^T w| / |w|
+  double stationarity = 0;  ///< |sum_j Y_j . dY_j(n)| / sum_j |Y_j| |dY_j(n)|, worst over n
   double passive = 0;    ///< largest |effort| of an unknown variable, relative to the largest effort
 };
 
@@ -89,8 +95,38 @@ StaticsCheck checkStatics(const Model& m, const Actuation& task, const Data& dat
     for (Eigen::Index i = 0; i < sv.size(); ++i)
       if (sv[i] > 1e-9 * sv[0]) ++rank;
     const MatrixX null = svd.matrixV().rightCols(6 * nl - rank);
-    if (null.cols() > 0 && w.norm() > 0)
-      out.null_part = std::max(out.null_part, (null.transpose() * w).norm() / w.norm());
+    // The reactions' change along each null direction: the cut joint's own wrench, and the tree
+    // joints' through the sign tables; moments about each joint's origin / L.
+    const double size = data.groups[gi].scale;
+    for (Eigen::Index k = 0; k < null.cols(); ++k) {
+      double dot = 0, scale = 0;
+      for (int j = 0; j < m.njoints(); ++j) {
+        const auto& jt = m.joints[static_cast<std::size_t>(j)];
+        Vector6 dw = Vector6::Zero();  // (force, moment about the base origin)
+        bool in_group = false;
+        for (int li = 0; li < nl; ++li) {
+          const int loop = g.loops[static_cast<std::size_t>(li)];
+          const int cut = m.loops[static_cast<std::size_t>(loop)].cut_joint;
+          int sign = cut == j ? 1 : 0;
+          for (const auto& [l, sg] : jt.loops)
+            if (l == loop) sign = sg;
+          if (sign == 0) continue;
+          in_group = true;
+          const Vector3 o = data.oMj[static_cast<std::size_t>(cut)].translation();
+          const Vector3 f = null.col(k).segment<3>(6 * li);
+          dw.head<3>() += sign * f;
+          dw.tail<3>() += sign * (L * Vector3(null.col(k).segment<3>(6 * li + 3)) + o.cross(f));
+        }
+        if (!in_group) continue;
+        const Vector3 p = data.oMi[static_cast<std::size_t>(jt.parent)] * jt.pre.translation();
+        Vector6 dy, y = data.reaction[static_cast<std::size_t>(j)];
+        dy << dw.head<3>(), (dw.tail<3>() - p.cross(Vector3(dw.head<3>()))) / size;
+        y.tail<3>() /= size;
+        dot += y.dot(dy);
+        scale += y.norm() * dy.norm();
+      }
+      if (scale > 0) out.stationarity = std::max(out.stationarity, std::abs(dot) / scale);
+    }
   }
   return out;
 }
@@ -98,10 +134,10 @@ StaticsCheck checkStatics(const Model& m, const Actuation& task, const Data& dat
 void requireStatics(const Model& m, const Actuation& task, const Data& data, const std::string& what)
 {
   const StaticsCheck c = checkStatics(m, task, data);
-  INFO(what << ": |Aw - b|/|b| " << c.equations << ", null-space part " << c.null_part
+  INFO(what << ": |Aw - b|/|b| " << c.equations << ", stationarity " << c.stationarity
             << ", passive efforts " << c.passive);
   CHECK(c.equations < 1e-10);
-  CHECK(c.null_part < 1e-10);
+  CHECK(c.stationarity < 1e-10);
   CHECK(c.passive < 1e-10);
 }
 
@@ -257,7 +293,7 @@ VirtualWork virtualWork(const dyn::Robot& r, const Data& data, const VectorX& q,
 
 }  // namespace
 
-TEST_CASE("Consistency with the library's formulation: Watt II six-bar, two loops in one group, the cut-joint wrenches are the minimum-norm solution")
+TEST_CASE("Consistency with the library's formulation: Watt II six-bar, two loops in one group, the cut-joint wrenches are the solution its rule picks")
 {
   const WattSixBar w;
   const Mechanism<double> mech = w.mechanism<double>();
@@ -292,7 +328,7 @@ TEST_CASE("Consistency with the library's formulation: Watt II six-bar, two loop
   }
 }
 
-TEST_CASE("Consistency with the library's formulation: thesis robot, four-bar with out-of-plane loads, RCCC loop, the minimum-norm statics")
+TEST_CASE("Consistency with the library's formulation: thesis robot, four-bar with out-of-plane loads, RCCC loop, the statics' rule")
 {
   using namespace mixedloop::test::dyn;
   std::vector<std::pair<std::string, Robot>> robots;
