@@ -164,6 +164,7 @@ template <typename S> struct DataTpl {
   std::vector<Vector6> net0;      ///< per link: the wrench its joints must apply (inertial - gravity - loads)
   std::vector<Vector6> joint0;    ///< per joint: wrench of the parent on the child
   std::vector<Vector6> reaction;  ///< per joint: the same, moment about the joint origin, base frame
+  std::vector<Vector3> joint_origin;  ///< per joint: its origin (fixed in the parent), base frame
   VectorXTpl<S> effort;           ///< per variable: the reaction's component along the joint axis
   std::vector<GroupStaticsTpl<S>> statics;
   /// d/dt (kinetic + potential energy) of the last computeDynamics, and the sum of the magnitudes
@@ -198,6 +199,7 @@ template <typename S> struct DataTpl {
         net0(model.links.size(), Vector6::Zero()),
         joint0(model.joints.size(), Vector6::Zero()),
         reaction(model.joints.size(), Vector6::Zero()),
+        joint_origin(model.joints.size(), Vector3::Zero()),
         effort(VectorXTpl<S>::Zero(model.nv())),
         tree_jacobian(MatrixXTpl<S>::Zero(6, model.nv()))
   {

@@ -292,10 +292,9 @@ template <int N, typename S> void backSubstituteTransposed(const MatrixXTpl<S>& 
 /// The quadratic form of the reactions' squared sum over the joints of the group's loops (tree
 /// and cut joints), in the scaled cut-joint wrenches x: sum_j |Y_j|^2 = x^T H x + 2 g^T x + const
 /// (addLoopJoint), into st.hessian and st.gradient. H is positive definite: each loop's cut joint
-/// alone contributes K^T K, K invertible.
+/// alone contributes K^T K, K invertible. Reads data.joint_origin and data.joint0 (tree only).
 template <typename S>
-void reactionQuadraticForm(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, const DataTpl<S>& data,
-                           GroupStaticsTpl<S>& st, S loop_size)
+void reactionQuadraticForm(const LoopGroupTpl<S>& mg, const DataTpl<S>& data, GroupStaticsTpl<S>& st, S loop_size)
 {
   const int nl = static_cast<int>(mg.loops.size());
   const S inv_l = S(1) / loop_size, c = mg.scale * inv_l;
@@ -304,7 +303,7 @@ void reactionQuadraticForm(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, 
   st.loop_sums.setZero();
   for (std::size_t k = 0; k < mg.loop_tree_joints.size(); ++k) {
     const int j = mg.loop_tree_joints[k];
-    const Vector3Tpl<S> p = jointOrigin(model, data, j);
+    const Vector3Tpl<S>& p = data.joint_origin[static_cast<std::size_t>(j)];
     const Vector6Tpl<S>& w0 = data.joint0[static_cast<std::size_t>(j)];
     Vector6Tpl<S> y0;
     y0.template head<3>() = w0.template head<3>();
@@ -315,7 +314,7 @@ void reactionQuadraticForm(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, 
   for (int li = 0; li < nl; ++li) {
     const int cut = mg.place_cut[static_cast<std::size_t>(li)];
     const Vector3Tpl<S> d_cut =
-        (data.oMj[static_cast<std::size_t>(cut)].translation() - jointOrigin(model, data, cut)) * inv_l;
+        (data.oMj[static_cast<std::size_t>(cut)].translation() - data.joint_origin[static_cast<std::size_t>(cut)]) * inv_l;
     addToLoopSums(st, li, d_cut);
     addLoopBlock(st, li, c);
   }
@@ -352,12 +351,13 @@ void solveGroupStatics(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, Data
       col.template tail<3>() = S(sign) * scale * xi.template tail<3>();
     }
   }
-  if (mg.nu() < mg.rows()) {
-    // Indeterminate (A has a null space of dimension rows - nu wherever J_u has full column rank):
-    // the solution of A w = b that minimizes the reactions' squared sum w^T H w + 2 g^T w. With
-    // H = L L^T, u = L^T w + L^-1 g and Y = L^-1 A^T, that is the minimum-norm u of
-    // Y^T u = b + Y^T L^-1 g, then w = L^-T (u - L^-1 g).
-    reactionQuadraticForm(model, mg, data, st, loop_size);
+  // Indeterminate where the group has fewer unknowns than rows (A has a null space of dimension
+  // rows - nu wherever J_u has full column rank): the solution of A w = b that minimizes the
+  // reactions' squared sum w^T H w + 2 g^T w. With H = L L^T, u = L^T w + L^-1 g and
+  // Y = L^-1 A^T, that is the minimum-norm u of Y^T u = b + Y^T L^-1 g, then w = L^-T (u - L^-1 g).
+  const bool indeterminate = mg.nu() < mg.rows();
+  if (indeterminate) {
+    reactionQuadraticForm(mg, data, st, loop_size);
     if (nl == 1) {
       choleskyInPlace<6>(st.hessian);
       forwardSubstitute<6>(st.hessian, st.At);
@@ -375,7 +375,7 @@ void solveGroupStatics(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, Data
   } else {
     st.w.setZero();
   }
-  if (mg.nu() < mg.rows()) {
+  if (indeterminate) {
     st.w -= st.gradient;
     if (nl == 1)
       backSubstituteTransposed<6>(st.hessian, st.w);
@@ -395,7 +395,7 @@ void solveGroupStatics(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, Data
 
 /// Inverse dynamics of one step. Needs analyzeKinematics of the same step (placements, twists,
 /// link velocities and accelerations) to have closed the loops: a Data whose loops are not closed
-/// is refused with std::invalid_argument. Fills data.net0, data.joint0, data.reaction (moment
+/// is refused with std::invalid_argument. Fills data.joint_origin, data.net0, data.joint0, data.reaction (moment
 /// about each joint's origin, base frame), data.effort (per variable; zero for the unknowns) and
 /// data.energy_rate.
 template <typename S>
@@ -407,6 +407,8 @@ void computeDynamics(const ModelTpl<S>& model, const ActuationTpl<S>& task, Data
     detail::throwInvalidArgument("computeDynamics", "the loops of this Data are not closed (the last "
                                                     "solveLoopClosure failed, or was not called)");
   for (const auto& load : loads) detail::checkIndex("computeDynamics", "load link", load.link, model.nlinks());
+  for (int j = 0; j < model.njoints(); ++j)
+    data.joint_origin[static_cast<std::size_t>(j)] = detail::jointOrigin(model, data, j);
   detail::linkNetWrenches(model, data, loads);
   detail::treeBackwardPass(model, data);
   for (std::size_t gi = 0; gi < task.groups.size(); ++gi)
@@ -424,7 +426,7 @@ void computeDynamics(const ModelTpl<S>& model, const ActuationTpl<S>& task, Data
   }
   for (int j = 0; j < model.njoints(); ++j)
     data.reaction[static_cast<std::size_t>(j)] =
-        detail::shiftMoment<S>(data.joint0[static_cast<std::size_t>(j)], detail::jointOrigin(model, data, j));
+        detail::shiftMoment<S>(data.joint0[static_cast<std::size_t>(j)], data.joint_origin[static_cast<std::size_t>(j)]);
 }
 
 /// The self-checks of the last computeDynamics (consistency checks, DynamicsReportTpl): the
