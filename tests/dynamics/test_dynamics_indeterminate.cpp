@@ -13,7 +13,7 @@
 //    around the loop, +Z at the joints the loop passes from parent to child and -Z at j4 (passed
 //    from child to parent), keeps every link in balance and every joint's effort unchanged: it is
 //    exactly what the statics cannot decide. The reactions' sum of squares must be stationary in Z
-//    (its central differences, exact for a quadratic, are zero to rounding). The signs and the
+//    (its central differences, exact for a quadratic, are zero to rounding: 1e-12 of a reaction). The signs and the
 //    self-stress are written here from the mechanism's drawing, not from the library's tables.
 
 #include "catch.hpp"
@@ -118,14 +118,16 @@ TEST_CASE("A planar four-bar under out-of-plane loads: the reactions' sum of squ
   for (const char* file : {"four_bar_cut_j3.json", "four_bar_cut_j4.json"}) {
     for (const auto& s : runSteps(file)) {
       const double big = largestReaction(s);
-      const double h = 1e-3 * big;
+      // Central differences of a quadratic are exact for any h; a large one keeps the rounding
+      // of the sums (about 1e-15 of big^2) small against the slope.
+      const double h = big;
       for (int k = 0; k < 3; ++k) {
         Vector3 dz = Vector3::Zero();
         dz[k] = h;
         const double slope = (sumOfSquares(s, dz) - sumOfSquares(s, -dz)) / (2 * h);
-        // A slope of one reaction's size would be a gross miss; rounding leaves ~1e-13 of it.
+        // A slope of one reaction's size would be a gross miss; rounding leaves about 1e-15 of it.
         INFO(file << ", self-stress component " << k << ": slope " << slope << ", reaction size " << big);
-        CHECK(std::abs(slope) < 1e-9 * big);
+        CHECK(std::abs(slope) < 1e-12 * big);
       }
     }
   }

@@ -137,7 +137,7 @@ void requireStatics(const Model& m, const Actuation& task, const Data& data, con
   INFO(what << ": |Aw - b|/|b| " << c.equations << ", stationarity " << c.stationarity
             << ", passive efforts " << c.passive);
   CHECK(c.equations < 1e-10);
-  CHECK(c.stationarity < 1e-10);
+  CHECK(c.stationarity < 1e-13);  // measured at most 3.9e-16
   CHECK(c.passive < 1e-10);
 }
 
