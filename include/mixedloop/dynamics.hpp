@@ -12,8 +12,8 @@
 // indeterminate: w = w_p + N z over the null space N of A. The rule that picks z does not depend
 // on which joint is the cut: z minimizes the sum, over every joint of the group's loops (tree and
 // cut joints), of |f_j|^2 + |m_j / L|^2, with m_j the reaction's moment about the joint's origin
-// and L the size of the assembled loops. The loads the loop cannot decide are thus shared evenly
-// by its joints (the thesis sends them to the base joint; both agree when those loads are zero).
+// and L the size of the assembled loops, so the loads the loop cannot decide are shared among its
+// joints by least squares (the thesis sends them to the base joint; both agree when they are zero).
 //
 // Wrenches inside are (force, moment about the base origin), paired with the base-frame twists of
 // kinematics.hpp: the power of wrench W on twist V is W . V.
