@@ -12,6 +12,7 @@
 // terms of the twice differentiated loop equation).
 
 #include <mixedloop/actuation.hpp>
+#include <mixedloop/fixed_size.hpp>
 #include <mixedloop/kinematics.hpp>
 
 #include <algorithm>
@@ -152,59 +153,47 @@ template <typename S> S sigmaRatioSvd(GroupDataTpl<S>& g)
   return sv.coeff(n - 1) / smax;
 }
 
-/// sigma_min / sigma_max of the factorized J_u, from its triangular factor R (J_u P = Q R has the
-/// singular values of R): one-sided Jacobi (Hestenes) on W = R V, V the last step's right singular
-/// vectors (re-orthonormalized), so that W's columns start nearly orthogonal and a sweep or two
-/// make them orthogonal to working precision; the singular values are then the column norms, to
-/// about machine precision relative even when small. A non-finite R gives NaN; the SVD of R is
-/// the fallback if the sweeps do not settle.
-template <typename S> S sigmaRatio(GroupDataTpl<S>& g)
+/// One-sided Jacobi (Hestenes) on W = R V for sigma_min / sigma_max of the upper trapezoid
+/// `m.topRows(rows)` (zero rows below it): V (n x n, the last step's right singular vectors) is
+/// re-orthonormalized, W's columns then start nearly orthogonal and a sweep or two make them
+/// orthogonal to working precision; the singular values are the column norms, to about machine
+/// precision relative even when small. Each rotation updates the two columns' squared norms
+/// (alpha - t gamma, beta + t gamma), so that a pair costs one dot product; the norms are
+/// recomputed at each sweep. Writes V back; `settled` is false if the sweeps did not settle.
+/// Written over the matrix types so that fixed sizes (sigmaRatio) unroll it.
+template <typename S, typename MatM, typename MatV, typename MatW>
+S hestenesRatio(const MatM& m, Eigen::Index rows, MatV& v, MatW& w, bool& settled)
 {
-  const Eigen::Index n = g.R.rows();
-  if (n == 0) return S(1);
-  const auto& m = g.qr.matrixQR();
-  const Eigen::Index rows = std::min(m.rows(), n);
-  auto& v = g.V;
-  auto& w = g.R;
+  const Eigen::Index n = v.cols();
   // V <- orthonormal columns again (modified Gram-Schmidt; V drifts by rounding over the steps).
   for (Eigen::Index j = 0; j < n; ++j) {
     for (Eigen::Index i = 0; i < j; ++i) {
-      S d = S(0);
-      for (Eigen::Index r = 0; r < n; ++r) d += v.coeff(r, i) * v.coeff(r, j);
-      for (Eigen::Index r = 0; r < n; ++r) v.coeffRef(r, j) -= d * v.coeff(r, i);
+      const S d = v.col(i).dot(v.col(j));
+      v.col(j) -= d * v.col(i);
     }
-    S nrm = S(0);
-    for (Eigen::Index r = 0; r < n; ++r) nrm += v.coeff(r, j) * v.coeff(r, j);
-    nrm = std::sqrt(nrm);
+    const S nrm = v.col(j).norm();
     if (!(nrm > S(1e-3))) {  // V lost a direction (a degenerate last step): start from I
       v.setIdentity();
-      j = -1;
-      continue;
+      break;
     }
-    for (Eigen::Index r = 0; r < n; ++r) v.coeffRef(r, j) /= nrm;
+    v.col(j) /= nrm;
   }
-  // W = R V, R the upper trapezoid of matrixQR (zero rows below it when J_u has fewer rows).
-  for (Eigen::Index r = 0; r < n; ++r)
-    for (Eigen::Index j = 0; j < n; ++j) {
-      S acc = S(0);
-      if (r < rows)
-        for (Eigen::Index k = r; k < n; ++k) acc += m.coeff(r, k) * v.coeff(k, j);
-      w.coeffRef(r, j) = acc;
-    }
+  // W = R V, R the upper trapezoid of m.
+  w.setZero();
+  for (Eigen::Index r = 0; r < rows; ++r)
+    for (Eigen::Index k = r; k < n; ++k) w.row(r) += m.coeff(r, k) * v.row(k);
+  settled = false;
   if (!w.allFinite()) return std::numeric_limits<S>::quiet_NaN();
-  const S eps = std::numeric_limits<S>::epsilon();
-  bool settled = false;
+  const S eps2 = std::numeric_limits<S>::epsilon() * std::numeric_limits<S>::epsilon();
+  Eigen::Matrix<S, MatV::ColsAtCompileTime, 1, 0, MatV::MaxColsAtCompileTime, 1> norm2(n);
   for (int sweep = 0; sweep < 30 && !settled; ++sweep) {
     settled = true;
+    for (Eigen::Index j = 0; j < n; ++j) norm2.coeffRef(j) = w.col(j).squaredNorm();
     for (Eigen::Index p = 0; p + 1 < n; ++p)
       for (Eigen::Index q = p + 1; q < n; ++q) {
-        S alpha = S(0), beta = S(0), gamma = S(0);
-        for (Eigen::Index r = 0; r < n; ++r) {
-          alpha += w.coeff(r, p) * w.coeff(r, p);
-          beta += w.coeff(r, q) * w.coeff(r, q);
-          gamma += w.coeff(r, p) * w.coeff(r, q);
-        }
-        if (!(std::abs(gamma) > eps * std::sqrt(alpha * beta))) continue;
+        const S alpha = norm2.coeff(p), beta = norm2.coeff(q);
+        const S gamma = w.col(p).dot(w.col(q));
+        if (!(gamma * gamma > eps2 * alpha * beta)) continue;  // |gamma| <= eps sqrt(alpha beta)
         settled = false;
         const S zeta = (beta - alpha) / (S(2) * gamma);
         const S t = (zeta >= S(0) ? S(1) : S(-1)) / (std::abs(zeta) + std::sqrt(S(1) + zeta * zeta));
@@ -218,20 +207,45 @@ template <typename S> S sigmaRatio(GroupDataTpl<S>& g)
           v.coeffRef(r, p) = c * vp - s * vq;
           v.coeffRef(r, q) = s * vp + c * vq;
         }
+        norm2.coeffRef(p) = alpha - t * gamma;
+        norm2.coeffRef(q) = beta + t * gamma;
       }
-  }
-  if (!settled) {
-    v.setIdentity();
-    return sigmaRatioSvd(g);
   }
   S smax = S(0), smin = std::numeric_limits<S>::infinity();
   for (Eigen::Index j = 0; j < n; ++j) {
-    S sq = S(0);
-    for (Eigen::Index r = 0; r < n; ++r) sq += w.coeff(r, j) * w.coeff(r, j);
+    const S sq = w.col(j).squaredNorm();
     smax = std::max(smax, sq);
     smin = std::min(smin, sq);
   }
   return smax > S(0) ? std::sqrt(smin / smax) : S(0);
+}
+
+/// sigma_min / sigma_max of the factorized J_u, from its triangular factor R (J_u P = Q R has the
+/// singular values of R), by hestenesRatio: at a fixed size (withFixedSize, through copies of V)
+/// up to a spatial loop's six unknowns, in g.V and g.R beyond. A non-finite R gives NaN; the SVD
+/// of R is the fallback if the sweeps do not settle.
+template <typename S> S sigmaRatio(GroupDataTpl<S>& g)
+{
+  const Eigen::Index n = g.R.rows();
+  if (n == 0) return S(1);
+  const auto& m = g.qr.matrixQR();
+  const Eigen::Index rows = std::min(m.rows(), n);
+  bool settled = false;
+  const S ratio = withFixedSize(n, [&](auto size) -> S {
+    constexpr int N = decltype(size)::value;
+    if constexpr (N == Eigen::Dynamic) {
+      return hestenesRatio<S>(m, rows, g.V, g.R, settled);
+    } else {
+      Eigen::Matrix<S, N, N> v = g.V.template topLeftCorner<N, N>();
+      Eigen::Matrix<S, N, N> w;
+      const S r = hestenesRatio<S>(m, rows, v, w, settled);
+      g.V.template topLeftCorner<N, N>() = v;
+      return r;
+    }
+  });
+  if (settled || std::isnan(ratio)) return ratio;
+  g.V.setIdentity();
+  return sigmaRatioSvd(g);
 }
 
 }  // namespace detail
@@ -260,6 +274,13 @@ S evaluateGroup(const ModelTpl<S>& model, DataTpl<S>& data, const Eigen::MatrixB
         loopResidual(model, data, model.loops[static_cast<std::size_t>(l)], g.scale, g, static_cast<int>(li));
   }
   return g.rhs.norm();
+}
+
+/// g.rhs -= J_d x_d, column by column: at a loop's few rows and driven joints Eigen's general
+/// matrix-vector kernel spends more in dispatch than in arithmetic.
+template <typename S> void subtractDrivenTerm(GroupDataTpl<S>& g)
+{
+  for (Eigen::Index d = 0; d < g.Jd.cols(); ++d) g.rhs -= g.xd.coeff(d) * g.Jd.col(d);
 }
 
 /// The largest change of the unknowns (scaled: radians, or loop sizes) that the predictor takes in
@@ -304,7 +325,8 @@ S predictUnknowns(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, GroupData
     g.xd.coeffRef(static_cast<Eigen::Index>(di)) = toScaled(model, var, g.scale, d);
   }
   if (!moved) return S(0);
-  g.rhs.noalias() = -g.Jd * g.xd;
+  g.rhs.setZero();
+  subtractDrivenTerm(g);
   qrSolveInPlace(g.qr, g.rhs, g.x);
   const S change = g.x.cwiseAbs().maxCoeff();
   if (!(change <= S(kMaxPredictedChange)))
@@ -464,8 +486,9 @@ void orientedJacobian(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, const
 
 /// Sign of the determinant of a square matrix by Gaussian elimination with partial pivoting
 /// (overwrites it): +1, -1, or 0 when singular.
-template <typename S> int determinantSign(MatrixXTpl<S>& m)
+template <typename Mat> int determinantSign(Mat& m)
 {
+  using S = typename Mat::Scalar;
   const Eigen::Index n = m.rows();
   int sign = 1;
   for (Eigen::Index k = 0; k < n; ++k) {
@@ -499,17 +522,22 @@ bool crossedChangePoint(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, con
   orientedJacobian(model, mg, data, g.Ju, g.Ju_oriented);
   bool crossed = false;
   if (have_last) {
-    const Eigen::Index rows = g.Ju.rows(), n = g.Ju.cols();
-    const S* last = g.Ju_last.data();
-    const S* now = g.Ju_oriented.data();
-    S* gram = g.gram.data();
-    for (Eigen::Index b = 0; b < n; ++b)
-      for (Eigen::Index a = 0; a < n; ++a) {
-        S acc = S(0);
-        for (Eigen::Index r = 0; r < rows; ++r) acc += last[a * rows + r] * now[b * rows + r];
-        gram[b * n + a] = acc;
+    // J_last^T J_u, at a fixed size up to six unknowns (withFixedSize), in g.gram beyond.
+    const auto turned = [&g](auto& gram) {
+      for (Eigen::Index b = 0; b < gram.cols(); ++b)
+        for (Eigen::Index a = 0; a < gram.rows(); ++a)
+          gram.coeffRef(a, b) = g.Ju_last.col(a).dot(g.Ju_oriented.col(b));
+      return determinantSign(gram) < 0;
+    };
+    crossed = withFixedSize(g.Ju.cols(), [&](auto size) {
+      constexpr int N = decltype(size)::value;
+      if constexpr (N == Eigen::Dynamic) {
+        return turned(g.gram);
+      } else {
+        Eigen::Matrix<S, N, N> gram;
+        return turned(gram);
       }
-    crossed = determinantSign(g.gram) < 0;
+    });
   }
   g.Ju_last.swap(g.Ju_oriented);
   return crossed;
@@ -716,10 +744,8 @@ void solveGroupRates(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, GroupD
     const int var = mg.driven[di];
     g.xd.coeffRef(static_cast<Eigen::Index>(di)) = toScaled(model, var, g.scale, S(x[var]));
   }
-  if (extra)
-    g.rhs.noalias() -= g.Jd * g.xd;
-  else
-    g.rhs.noalias() = -g.Jd * g.xd;
+  if (!extra) g.rhs.setZero();
+  subtractDrivenTerm(g);
   qrSolveInPlace(g.qr, g.rhs, g.x);
   for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
     const int var = mg.unknowns[ui];
