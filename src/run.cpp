@@ -678,6 +678,7 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
       break;
     }
     computeDynamics(model, task, data, run.loads);
+    if (config.writes(Table::Reactions)) computeReactionFreedoms(model, task, data);
     numbers.checked = config.checksStep(step);
     const DynamicsReport dynamics = numbers.checked ? checkDynamics(model, task, data, qd, run.loads) : kUnchecked;
     tables.fillStep(data, q, qd, qdd, dynamics, numbers);

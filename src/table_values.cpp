@@ -29,6 +29,36 @@ void addRow(TableLayout& l, std::initializer_list<std::string> labels)
   l.present.insert(l.present.end(), l.number_columns.size(), true);
 }
 
+/// The texts of the reactions' `indeterminate` column: code c names the components whose bit is
+/// set in c (bit k for fx, fy, fz, mx, my, mz), e.g. "fz mx my"; code 0 is "".
+std::vector<std::string> conventionCodes()
+{
+  static const char* names[6] = {"fx", "fy", "fz", "mx", "my", "mz"};
+  std::vector<std::string> codes(64);
+  for (int c = 1; c < 64; ++c)
+    for (int k = 0; k < 6; ++k)
+      if (c & (1 << k)) codes[static_cast<std::size_t>(c)] += (codes[static_cast<std::size_t>(c)].empty() ? "" : " ") + std::string(names[k]);
+  return codes;
+}
+
+/// The code of the reaction components that a self-stress changes (data.reaction_freedom of one
+/// joint, rotated by `r` into the table's frame): those where some freedom's change is above 1e-9
+/// of its size at the joint; rounding leaves about 1e-16 in the others.
+int conventionCode(const MatrixXTpl<double>& freedom, const Matrix3& r)
+{
+  int code = 0;
+  for (Eigen::Index k = 0; k < freedom.cols(); ++k) {
+    Vector6 d;
+    d.head<3>() = r * freedom.col(k).head<3>();
+    d.tail<3>() = r * freedom.col(k).tail<3>();
+    const double size = d.norm();
+    if (!(size > 0)) continue;
+    for (int c = 0; c < 6; ++c)
+      if (std::abs(d[c]) > 1e-9 * size) code |= 1 << c;
+  }
+  return code;
+}
+
 /// Writes x (rotated by R when `rotate`) at out[0..3).
 template <typename V> double* put3(double* out, const V& x)
 {
@@ -84,7 +114,11 @@ TableValues::TableValues(const Model& model, const std::vector<Point>& points, c
   TableLayout& reactions = layouts_[static_cast<std::size_t>(Table::Reactions)];
   std::vector<std::string> rcols{"fx", "fy", "fz", "mx", "my", "mz", "effort"};
   if (cylindrical_) rcols.push_back("effort_s");
+  rcols.push_back("indeterminate");
   reactions = makeLayout(Table::Reactions, {"joint"}, rcols);
+  const std::size_t indeterminate = rcols.size() - 1;
+  reactions.integer_columns[indeterminate] = true;
+  reactions.codes[indeterminate] = conventionCodes();
   for (const auto& j : model.joints) {
     addRow(reactions, {j.name});
     const std::size_t row = reactions.present.size() - rcols.size();
@@ -199,6 +233,8 @@ std::string TableValues::firstNonFinite(const StepValues& values) const
         if (!values.checked && std::isnan(v[i])) continue;  // solver.checks: not checked on this step
         return column + " (the dynamics self-check)";
       }
+      if (l.table == Table::Reactions && column == "indeterminate" && std::isnan(v[i]))
+        continue;  // computeReactionFreedoms did not run after this step's dynamics
       const std::string of = rowName(l.table, row, column);
       return quantityOf(l.table, column) + (of.empty() ? "" : " " + of);
     }
@@ -269,6 +305,13 @@ void TableValues::fillReactions(const Data& data, double* out) const
     const int primary = joint.var_theta >= 0 ? joint.var_theta : joint.var_s;
     *out++ = primary >= 0 ? data.effort[primary] : kNaN;
     if (cylindrical_) *out++ = joint.type == JointType::Cylindrical ? data.effort[joint.var_s] : kNaN;
+    // indeterminate: empty unless computeReactionFreedoms ran after the step's computeDynamics.
+    const Matrix3 to_frame = frame_ == OutputFrame::Link
+                                 ? Matrix3(data.oMi[static_cast<std::size_t>(joint.child)].linear().transpose())
+                                 : Matrix3::Identity();
+    *out++ = data.reaction_freedom_current && ji < data.reaction_freedom.size()
+                 ? conventionCode(data.reaction_freedom[ji], to_frame)
+                 : kNaN;
   }
 }
 

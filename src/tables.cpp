@@ -100,8 +100,8 @@ const char* StepTables::header(Table t, bool cylindrical)
     case Table::Points: return "step,point,link,x,y,z,vx,vy,vz,ax,ay,az\n";
     case Table::Links: return "step,link,wx,wy,wz,alpha_x,alpha_y,alpha_z\n";
     case Table::Reactions:
-      return cylindrical ? "step,joint,fx,fy,fz,mx,my,mz,effort,effort_s\n"
-                         : "step,joint,fx,fy,fz,mx,my,mz,effort\n";
+      return cylindrical ? "step,joint,fx,fy,fz,mx,my,mz,effort,effort_s,indeterminate\n"
+                         : "step,joint,fx,fy,fz,mx,my,mz,effort,indeterminate\n";
     case Table::Solver:
       return "step,loop,iterations,residual,sigma_min,wrench_imbalance,power_residual,substeps,note\n";
     case Table::Count: break;
@@ -548,6 +548,7 @@ std::string columnUnit(Table t, const std::string& column, const Units& units)
     case Table::Links: return column[0] == 'w' ? "rad/s" : "rad/s^2";
     case Table::Reactions:
       if (column == "effort") return moment + " (revolute, cylindrical), " + force + " (prismatic)";
+      if (column == "indeterminate") return "";  // text: the components that are a convention
       return column[0] == 'f' || column == "effort_s" ? force : moment;
     case Table::Solver: return column == "residual" ? len : "";
     case Table::Count: break;

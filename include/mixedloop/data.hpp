@@ -11,6 +11,7 @@
 
 #include <Eigen/SVD>
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -128,11 +129,12 @@ template <typename S> struct GroupStaticsTpl {
   MatrixX hessian;
   VectorX gradient;
   VectorX loop_sums;  ///< 10 per loop: the sums its block of H is made of
+  VectorX self_stress;  ///< 6 loops: one direction of A's null space (computeReactionFreedoms)
 
   GroupStaticsTpl(int nu, int nl)
       : At(MatrixX::Zero(6 * nl, nu)), b(VectorX::Zero(nu)), w(VectorX::Zero(6 * nl)), qr(6 * nl, nu),
         hessian(MatrixX::Zero(6 * nl, 6 * nl)), gradient(VectorX::Zero(6 * nl)),
-        loop_sums(VectorX::Zero(10 * nl))
+        loop_sums(VectorX::Zero(10 * nl)), self_stress(VectorX::Zero(6 * nl))
   {
   }
 };
@@ -167,6 +169,14 @@ template <typename S> struct DataTpl {
   std::vector<Vector3> joint_origin;  ///< per joint: its origin (fixed in the parent), base frame
   VectorXTpl<S> effort;           ///< per variable: the reaction's component along the joint axis
   std::vector<GroupStaticsTpl<S>> statics;
+  /// Per joint, 6 x (rows - nu of its loop group, 0 for a joint on no indeterminate loop): how the
+  /// self-stresses of the group (the null space of its statics) change the joint's reaction
+  /// (force; moment about the joint's origin divided by the group's loop size), base frame. The
+  /// components they change are a convention of the statics' rule, not a result. Filled by
+  /// computeReactionFreedoms; `reaction_freedom_current` says whether it is of the last
+  /// computeDynamics.
+  std::vector<MatrixXTpl<S>> reaction_freedom;
+  bool reaction_freedom_current = false;
   /// d/dt (kinetic + potential energy) of the last computeDynamics, and the sum of the magnitudes
   /// of its terms (for the power self-check).
   S energy_rate = S(0);
@@ -208,10 +218,14 @@ template <typename S> struct DataTpl {
       detail::throwInvalidArgument("Data", "the task was made for another Model");
     groups.reserve(task->groups.size());
     statics.reserve(task->groups.size());
+    reaction_freedom.assign(model.joints.size(), MatrixXTpl<S>::Zero(6, 0));
     for (const auto& g : task->groups) {
       groups.emplace_back(g.rows(), g.nu(), g.nd());
       groups.back().scale = g.scale;
       statics.emplace_back(g.nu(), static_cast<int>(g.loops.size()));
+      const int free = std::max(g.rows() - g.nu(), 0);
+      for (int j : g.loop_tree_joints) reaction_freedom[static_cast<std::size_t>(j)].setZero(6, free);
+      for (int j : g.place_cut) reaction_freedom[static_cast<std::size_t>(j)].setZero(6, free);
     }
   }
 };

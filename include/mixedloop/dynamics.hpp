@@ -407,6 +407,7 @@ void computeDynamics(const ModelTpl<S>& model, const ActuationTpl<S>& task, Data
     detail::throwInvalidArgument("computeDynamics", "the loops of this Data are not closed (the last "
                                                     "solveLoopClosure failed, or was not called)");
   for (const auto& load : loads) detail::checkIndex("computeDynamics", "load link", load.link, model.nlinks());
+  data.reaction_freedom_current = false;
   for (int j = 0; j < model.njoints(); ++j)
     data.joint_origin[static_cast<std::size_t>(j)] = detail::jointOrigin(model, data, j);
   detail::linkNetWrenches(model, data, loads);
@@ -427,6 +428,81 @@ void computeDynamics(const ModelTpl<S>& model, const ActuationTpl<S>& task, Data
   for (int j = 0; j < model.njoints(); ++j)
     data.reaction[static_cast<std::size_t>(j)] =
         detail::shiftMoment<S>(data.joint0[static_cast<std::size_t>(j)], data.joint_origin[static_cast<std::size_t>(j)]);
+}
+
+namespace detail {
+
+/// Writes the change of every reaction of group mg's loops along the self-stress st.self_stress
+/// (scaled cut-joint wrenches; turned in place into wrenches about the base origin) as column
+/// `column` of their data.reaction_freedom.
+template <typename S>
+void addReactionFreedom(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, DataTpl<S>& data,
+                        GroupStaticsTpl<S>& st, S loop_size, Eigen::Index column)
+{
+  const int nl = static_cast<int>(mg.loops.size());
+  // Each loop's share as a wrench about the base origin, as solveGroupStatics writes w.
+  for (int li = 0; li < nl; ++li) {
+    const int cut = model.loops[static_cast<std::size_t>(mg.loops[static_cast<std::size_t>(li)])].cut_joint;
+    const Vector3Tpl<S> o = data.oMj[static_cast<std::size_t>(cut)].translation();
+    auto w = st.self_stress.template segment<6>(6 * li);
+    w.template tail<3>() = mg.scale * w.template tail<3>() + o.cross(Vector3Tpl<S>(w.template head<3>()));
+  }
+  const auto put = [&](int joint, const Vector6Tpl<S>& w0) {
+    const Vector3Tpl<S>& p = data.joint_origin[static_cast<std::size_t>(joint)];
+    auto col = data.reaction_freedom[static_cast<std::size_t>(joint)].col(column);
+    col.template head<3>() = w0.template head<3>();
+    col.template tail<3>() = (w0.template tail<3>() - p.cross(w0.template head<3>())) / loop_size;
+  };
+  for (std::size_t k = 0; k < mg.loop_tree_joints.size(); ++k) {
+    Vector6Tpl<S> w0 = Vector6Tpl<S>::Zero();
+    for (int li = 0; li < nl; ++li) {
+      const int sign = mg.loop_tree_sign[k * static_cast<std::size_t>(nl) + static_cast<std::size_t>(li)];
+      if (sign != 0) w0 += S(sign) * st.self_stress.template segment<6>(6 * li);
+    }
+    put(mg.loop_tree_joints[k], w0);
+  }
+  for (int li = 0; li < nl; ++li)
+    put(mg.place_cut[static_cast<std::size_t>(li)], st.self_stress.template segment<6>(6 * li));
+}
+
+}  // namespace detail
+
+/// The reactions' freedoms at the last computeDynamics: for every loop group whose statics is
+/// indeterminate (fewer passive variables than rows: a planar loop), a basis of the null space of
+/// A, the self-stresses that keep every link in balance and every passive joint free, and how each
+/// changes the reactions of the group's joints, into data.reaction_freedom (see there). A
+/// reaction component that no self-stress changes is a result of the mechanics; one that some
+/// self-stress changes is set by the statics' rule (least squares over the loop's joints), a
+/// convention. Reads the factorization computeDynamics left (st.qr of Y = L^-1 A^T and L): the
+/// null space of A is L^-T times the last columns of Y's Q. Allocates nothing; costs nothing for
+/// a determinate group. For the tables' `indeterminate` column.
+template <typename S>
+void computeReactionFreedoms(const ModelTpl<S>& model, const ActuationTpl<S>& task, DataTpl<S>& data)
+{
+  detail::checkTask("computeReactionFreedoms", model, task, data);
+  for (std::size_t gi = 0; gi < task.groups.size(); ++gi) {
+    const LoopGroupTpl<S>& mg = task.groups[gi];
+    if (!(mg.nu() < mg.rows())) continue;
+    GroupStaticsTpl<S>& st = data.statics[gi];
+    const int nl = static_cast<int>(mg.loops.size());
+    const Eigen::Index rows = mg.rows(), rank = st.qr.rank(), reflectors = st.qr.hCoeffs().size();
+    const Eigen::Index columns = data.reaction_freedom[static_cast<std::size_t>(mg.place_cut[0])].cols();
+    for (Eigen::Index k = 0; k < columns; ++k) {
+      // Column rank + k of Q (0 past the null space's dimension, where J_u lost no rank).
+      st.self_stress.setZero();
+      if (rank + k < rows) {
+        st.self_stress.coeffRef(rank + k) = S(1);
+        for (Eigen::Index i = reflectors - 1; i >= 0; --i)
+          detail::applyReflector(st.qr.matrixQR(), i, st.qr.hCoeffs().coeff(i), st.self_stress);
+        if (nl == 1)
+          detail::backSubstituteTransposed<6>(st.hessian, st.self_stress);
+        else
+          detail::backSubstituteTransposed<Eigen::Dynamic>(st.hessian, st.self_stress);
+      }
+      detail::addReactionFreedom(model, mg, data, st, data.groups[gi].scale, k);
+    }
+  }
+  data.reaction_freedom_current = true;
 }
 
 /// The self-checks of the last computeDynamics (consistency checks, DynamicsReportTpl): the

@@ -42,6 +42,7 @@ from ._core import (  # noqa: F401  (re-exported)
     check_start_mobility,
     compute_driven_jacobian,
     compute_dynamics,
+    compute_reaction_freedoms,
     compute_frame_jacobian,
     compute_loop_jacobian,
     compute_point_jacobian,

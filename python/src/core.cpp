@@ -500,6 +500,11 @@ NB_MODULE(_core, m)
       .def_prop_ro("reactions", [](nb::handle self) { return view6(nb::cast<const Data&>(self).reaction, self); },
                    "(njoints, 6): the wrench (fx, fy, fz, mx, my, mz) the parent link exerts on the child, "
                    "moment about the joint origin, base frame. A read-only view.")
+      .def_prop_ro("reaction_freedoms", [](const Data& d) { return d.reaction_freedom; },
+                   "Per joint, a (6, k) array (a copy): how the self-stresses of its loop group (what the "
+                   "statics cannot determine) change the joint's reaction (force, moment about the joint "
+                   "origin / loop size; base frame); k = 0 off indeterminate loops. From "
+                   "compute_reaction_freedoms; the components they change are a convention.")
       .def_prop_ro("link_placements", [](nb::handle self) { return view44(nb::cast<const Data&>(self).oMi, self); },
                    "(nlinks, 4, 4): 0_T_i, each link frame in the base frame. A read-only view.")
       .def_prop_ro("joint_frames", [](nb::handle self) { return view44(nb::cast<const Data&>(self).oMj, self); },
@@ -575,6 +580,13 @@ NB_MODULE(_core, m)
       "model"_a, "task"_a, "data"_a, "loads"_a.none() = nb::none(),
       "Inverse dynamics of a closed Data with its rates and the loads (a LoadList, e.g. "
       "RunConfig.loads): fills data.effort, data.reactions, data.joint_wrenches.");
+  m.def(
+      "compute_reaction_freedoms",
+      [](const Model& model, const Actuation& task, Data& data) { computeReactionFreedoms(model, task, data); },
+      "model"_a, "task"_a, "data"_a,
+      "After compute_dynamics: fills data.reaction_freedoms, the changes of the reactions that the "
+      "statics cannot determine (the null space of a planar loop's statics); the tables' "
+      "`indeterminate` column names the components they change.");
   m.def(
       "check_dynamics",
       [](const Model& model, const Actuation& task, const Data& data, CRefVec qd, const std::vector<Load>* loads) {

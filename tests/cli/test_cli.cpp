@@ -1,4 +1,5 @@
-// The mlrobot command line: help, version, usage errors (exit 2), `check` output, `run -o`.
+// The mlrobot command line: help, version, usage errors (exit 2), `check` output, `run -o`
+// (and reactions.csv's `indeterminate` column on the thesis robot).
 
 #include "test_paths.hpp"
 #include "catch.hpp"
@@ -102,6 +103,16 @@ TEST_CASE("run -o writes the tables into the given directory; a missing file exi
   CHECK(r.exit_code == 0);
   for (const char* t : {"joints.csv", "points.csv", "links.csv", "solver.csv"})
     CHECK(fs::exists(dir + "/" + t));
+  // reactions.csv names the components that are a convention: the five-bar's out-of-plane ones.
+  const auto reactions = mixedloop_test::readCsv(dir + "/reactions.csv");
+  REQUIRE(reactions.header.back() == "indeterminate");
+  REQUIRE(!reactions.rows.empty());
+  for (const auto& row : reactions.rows) {
+    const std::string& joint = row.at("joint");
+    const bool in_loop = joint == "2" || joint == "3" || joint == "4" || joint == "10" || joint == "11";
+    INFO("step " << row.at("step") << " joint " << joint);
+    CHECK(row.at("indeterminate") == (in_loop ? "fz mx my" : ""));
+  }
   const auto missing = mlrobot({"run", kOut + "/nothing.json"}, "missing");
   CHECK(missing.exit_code == 3);
   CHECK(missing.err == "mlrobot: error: " + kOut + "/nothing.json: cannot open the file\n");

@@ -1,4 +1,4 @@
-// computeDynamics (and checkDynamics, its self-checks) allocates nothing per step: every workspace is sized in Data's constructor.
+// computeDynamics (and checkDynamics, its self-checks, and computeReactionFreedoms) allocates nothing per step: every workspace is sized in Data's constructor.
 // Counted two ways, in this translation unit of its own: a replaced global operator new (every
 // form, support/alloc_counter.hpp), and Eigen's EIGEN_RUNTIME_NO_MALLOC check, whose eigen_assert
 // is routed to a counter so that it also works with NDEBUG (Release). Only header templates of the
@@ -45,6 +45,7 @@ Counts countSteps(const Robot& r, const Run& run)
     // The dynamics and its self-checks (one call before the Model / task split).
     computeDynamics(r.model, r.task, data, r.loads);
     const DynamicsReport rep = checkDynamics(r.model, r.task, data, qd, r.loads);
+    computeReactionFreedoms(r.model, r.task, data);  // what the reactions table's column reads
     Eigen::internal::set_is_malloc_allowed(true);
     alloc::counting = false;
     if (step > 1) {

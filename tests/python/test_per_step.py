@@ -2,7 +2,8 @@
 
 Consistency check: a Python loop of set_driven_state, analyze_kinematics, compute_dynamics and
 check_dynamics on the thesis robot (task built with make_actuation) gives run()'s joints,
-reactions and solver numbers bit for bit; q, qd, qdd are float64 arrays updated in place, other
+reactions and solver numbers bit for bit (and the joints its `indeterminate` column marks are
+those compute_reaction_freedoms gives freedoms); q, qd, qdd are float64 arrays updated in place, other
 arrays are refused with a TypeError (not copied); Data's arrays are read-only views that keep the
 Data alive; the model's names are the CLI's CSV labels.
 
@@ -123,6 +124,10 @@ def test_python_loop_matches_run_bit_for_bit(thesis, thesis_run):
         assert bits(qdd) == bits(joints.column("qdd")[k]), f"qdd, step {step}"
         assert bits(effort_column(m, data.effort)) == bits(reactions.column("effort")[k]), f"effort, step {step}"
         assert bits(data.reactions) == bits(reactions.values[k, :, 0:6]), f"reactions, step {step}"
+        # The joints the table marks as having convention components are those with freedoms.
+        ml.compute_reaction_freedoms(m, task, data)
+        free = [f.size > 0 and np.abs(f).max() > 0 for f in data.reaction_freedoms]
+        assert free == [c != 0 for c in reactions.column("indeterminate")[k]], f"indeterminate, step {step}"
         assert [r[0] for r in data.loop_reports] == list(solver.column("iterations")[k])
         assert bits([report.wrench_imbalance] * m.nloops) == bits(solver.column("wrench_imbalance")[k])
         assert bits([report.power_residual] * m.nloops) == bits(solver.column("power_residual")[k])

@@ -28,6 +28,9 @@ def test_trajectory_run_matches_cli(repo, mlrobot, tmp_path):
         for col in frame.columns:
             if col in result[name].label_columns:
                 assert list(frame[col]) == list(csv[col].astype(str)), (name, col)
+            elif col in result[name].columns and result[name].codes[result[name].columns.index(col)]:
+                # A coded text column (solver note, reactions indeterminate): the same texts.
+                assert list(frame[col].astype(object).fillna("")) == list(csv[col].astype(object).fillna("")), (name, col)
             else:
                 a = np.asarray(frame[col], dtype=float)
                 b = np.asarray(csv[col], dtype=float)

@@ -29,7 +29,7 @@ TEST_CASE("thesis example: reactions.csv holds the library's reactions, efforts 
 
   const auto reactions = readCsv(out + "/reactions.csv");
   const auto solver = readCsv(out + "/solver.csv");
-  REQUIRE(reactions.header == std::vector<std::string>{"step", "joint", "fx", "fy", "fz", "mx", "my", "mz", "effort"});
+  REQUIRE(reactions.header == std::vector<std::string>{"step", "joint", "fx", "fy", "fz", "mx", "my", "mz", "effort", "indeterminate"});
   const Model& m = config.model;
   REQUIRE(reactions.rows.size() == static_cast<std::size_t>(config.steps * m.njoints()));
 
