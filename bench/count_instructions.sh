@@ -11,9 +11,15 @@ exe="$build/bench/mixedloop_count"
 [[ -x $exe ]] || { echo "no $exe: configure with -DMIXEDLOOP_BUILD_BENCH=ON and build" >&2; exit 2; }
 command -v valgrind >/dev/null || { echo "valgrind is needed" >&2; exit 2; }
 cases=("$@")
-[[ ${#cases[@]} -gt 0 ]] || cases=(thesis fourbar spatial chain100)
+[[ ${#cases[@]} -gt 0 ]] || cases=(thesis fourbar spatial chain100 chain300 chain1000)
 stages=(step closure velocity acceleration tree dynamics)
-n1=200 n2=2200
+steps() {  # case -> "N1 N2": fewer steps for the long chains (callgrind runs about 50x slower)
+  case $1 in
+    chain300) echo "50 250" ;;
+    chain1000) echo "10 60" ;;
+    *) echo "200 2200" ;;
+  esac
+}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 count() {  # case stage n -> instructions
@@ -22,6 +28,7 @@ count() {  # case stage n -> instructions
 }
 printf '%-10s %-13s %12s\n' case stage instr/step
 for c in "${cases[@]}"; do
+  read -r n1 n2 <<<"$(steps "$c")"
   for s in "${stages[@]}"; do
     a=$(count "$c" "$s" $n1)
     b=$(count "$c" "$s" $n2)

@@ -1,7 +1,7 @@
 // Runs N repetitions of one stage of one benchmark case, for instruction counts under callgrind
 // (count_instructions.sh runs it for two N and divides the difference, so that the setup cancels).
 //
-//   mixedloop_count CASE STAGE N     CASE: thesis fourbar spatial chain100
+//   mixedloop_count CASE STAGE N     CASE: thesis fourbar spatial chain100 chain300 chain1000
 //                                    STAGE: step closure velocity acceleration tree dynamics
 
 #include "stepper.hpp"

@@ -160,27 +160,27 @@ inline Case spatialLoop()
   return c;
 }
 
-/// A planar serial chain of 90 links c1..c90 (revolute, length 1) with 10 extra links p0..p9:
-/// p_b hangs from c_k (k = 9 b + 3) and a cut joint pins it to c_{k+2}, so that c_{k+1}, c_{k+2}
-/// and p_b form a four-bar on c_k. 100 moving links, 110 joints, 10 loops (10 groups of 3
-/// unknowns), every other joint driven.
-inline Case chain100()
+/// A planar serial chain of n = 0.9 `links` links c1..cn (revolute, length 1) with `links` / 10
+/// extra links p0..: p_b hangs from c_k (k = 9 b + 3) and a cut joint pins it to c_{k+2}, so that
+/// c_{k+1}, c_{k+2} and p_b form a four-bar on c_k: one loop every ten links (groups of 3
+/// unknowns), every other joint driven. chain(100): 100 moving links, 110 joints, 10 loops.
+inline Case chain(int links)
 {
   ModelBuilder b;
   Inertia in;
   in.mass = 1;
   in.com = Vector3(-0.5, 0, 0);
   in.inertia(2, 2) = 0.1;
-  const int n = 90;
+  const int n = links / 10 * 9, loops = links / 10;
   for (int i = 1; i <= n; ++i) b.addLink("c" + std::to_string(i), in);
-  for (int p = 0; p < 10; ++p) b.addLink("p" + std::to_string(p), in);
-  VectorX q = VectorX::Zero(n + 10);  // variables in the order the joints are added
+  for (int p = 0; p < loops; ++p) b.addLink("p" + std::to_string(p), in);
+  VectorX q = VectorX::Zero(n + loops);  // variables in the order the joints are added
   for (int i = 1; i <= n; ++i) {
     addDh(b, "J" + std::to_string(i), i == 1 ? "ground" : "c" + std::to_string(i - 1),
           "c" + std::to_string(i), 1.0);
     q[i - 1] = (i % 2 ? 12.0 : -8.0) * kDeg;
   }
-  for (int p = 0; p < 10; ++p) {
+  for (int p = 0; p < loops; ++p) {
     const int k = 9 * p + 3;
     Transform pre = Transform::Identity();
     pre.translation() = Vector3(-0.3, 0.4, 0);
@@ -190,18 +190,18 @@ inline Case chain100()
     q[n + p] = 25 * kDeg;
   }
   // Close each loop where it is: the cut joint's pre is identity (p's distal end).
-  for (int p = 0; p < 10; ++p) {
+  for (int p = 0; p < loops; ++p) {
     const int k = 9 * p + 3;
     closeAt(b, "K" + std::to_string(p), JointType::Revolute, "p" + std::to_string(p),
             "c" + std::to_string(k + 2), Transform::Identity(), q);
   }
   std::vector<std::string> driven;
   for (int i = 1; i <= n; ++i) {
-    const bool unknown = (i - 3) % 9 == 2 && (i - 3) / 9 < 10 && i >= 5;
+    const bool unknown = (i - 3) % 9 == 2 && (i - 3) / 9 < loops && i >= 5;
     if (!unknown) driven.push_back("J" + std::to_string(i));
   }
   b.setGravity(Vector3(0, -9.81, 0));
-  Case c = makeCase("chain100", b.build(), driven, {{"tip", {"c90", Vector3(0, 0, 0)}}});
+  Case c = makeCase("chain" + std::to_string(links), b.build(), driven, {{"tip", {"c" + std::to_string(n), Vector3(0, 0, 0)}}});
   const Model& m = c.model;
   c.q0 = VectorX::Zero(m.nv());
   for (const auto& j : m.joints) {
@@ -217,13 +217,21 @@ inline Case chain100()
   return c;
 }
 
+inline Case chain100() { return chain(100); }
+
+/// The cases of mixedloop_bench (the longer chains are for the instruction counts).
 inline std::vector<Case> allCases() { return {thesisRobot(), fourBar(), spatialLoop(), chain100()}; }
 
+/// One case by name (only that one is built): thesis, fourbar, spatial, chain100, chain300, chain1000.
 inline Case caseByName(const std::string& name)
 {
-  for (auto& c : allCases())
-    if (c.name == name) return c;
-  throw std::invalid_argument("unknown case '" + name + "' (thesis, fourbar, spatial, chain100)");
+  if (name == "thesis") return thesisRobot();
+  if (name == "fourbar") return fourBar();
+  if (name == "spatial") return spatialLoop();
+  if (name == "chain100") return chain(100);
+  if (name == "chain300") return chain(300);
+  if (name == "chain1000") return chain(1000);
+  throw std::invalid_argument("unknown case '" + name + "' (thesis, fourbar, spatial, chain100, chain300, chain1000)");
 }
 
 }  // namespace bench

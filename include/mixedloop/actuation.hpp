@@ -27,10 +27,22 @@ template <typename S> struct LoopGroupTpl {
   /// The group's length scale L (the largest of its loops'): rows are (translation / L, rotation)
   /// and prismatic columns are multiplied by L.
   S scale = S(1);
-  /// The joints whose placements the group's loop equations read (tree joints from ground to both
-  /// ends of each loop, in tree order, then the cut joints): all that a Newton iteration re-places.
+  /// The tree joints whose placements the group's loop equations read and its unknowns move (on
+  /// the tree paths to both ends of each loop, below the first of its unknowns; in tree order):
+  /// what a Newton evaluation re-places, with the loops' cut joints (`place_cut`). A loop's
+  /// equations are relative (its rows are in its closing link's frame), so the joints above a
+  /// loop's ancestor need not be current while it closes: solveLoopClosure places each of them
+  /// once a step (ActuationTpl::place_first, `place_after`).
   std::vector<int> place_tree;
   std::vector<int> place_cut;
+  /// Tree joints of the group's loops that its unknowns do not move but a later group's do (so
+  /// that their final placement comes after this group): placed once when the group's step
+  /// starts, so that its loops see this step's driven values.
+  std::vector<int> place_start;
+  /// Joints (tree and cut joints, in tree order) whose placement is final once this group is
+  /// closed (no later group moves them) and that its Newton evaluations do not place: placed
+  /// once after its step.
+  std::vector<int> place_after;
   /// unknowns x loops, row-major: the sign of the unknown's joint in each loop (0: not in it).
   std::vector<int> statics_sign;
   /// The tree joints of the group's loops (each once, in tree order), over whose reactions, with
@@ -45,7 +57,8 @@ template <typename S> struct LoopGroupTpl {
 
   template <typename T> LoopGroupTpl<T> cast() const
   {
-    return {loops, unknowns, driven, T(scale), place_tree, place_cut, statics_sign, loop_tree_joints, loop_tree_sign};
+    return {loops,       unknowns,     driven,       T(scale),         place_tree,   place_cut,
+            place_start, place_after,  statics_sign, loop_tree_joints, loop_tree_sign};
   }
 };
 
@@ -58,11 +71,9 @@ template <typename S> struct ActuationTpl {
   std::vector<int> unknown_index;      ///< per variable: position in unknown_variables, or -1
   std::vector<LoopGroupTpl<S>> groups;
   std::vector<int> loop_group;  ///< per loop: its group
-  /// Tree joints that no group re-places while closing its loops (placed once the loops are
-  /// closed), in tree order; `place_all_after_closure` when a group's placements read another
-  /// group's unknowns, so that everything is placed again once all groups are closed.
-  std::vector<int> place_rest;
-  bool place_all_after_closure = false;
+  /// Tree joints that no unknown moves (only driven and fixed joints on their path from ground),
+  /// in tree order: placed once at the start of solveLoopClosure, final.
+  std::vector<int> place_first;
   std::uint64_t id = 0;        ///< a new one per makeActuation (kept by copies and cast)
   std::uint64_t model_id = 0;  ///< the Model it was made for
 
@@ -79,8 +90,7 @@ template <typename S> struct ActuationTpl {
     a.unknown_index = unknown_index;
     for (const auto& g : groups) a.groups.push_back(g.template cast<T>());
     a.loop_group = loop_group;
-    a.place_rest = place_rest;
-    a.place_all_after_closure = place_all_after_closure;
+    a.place_first = place_first;
     a.id = id;
     a.model_id = model_id;
     return a;
@@ -198,34 +208,87 @@ template <typename S> void buildGroups(const ModelTpl<S>& model, ActuationTpl<S>
   }
 }
 
-/// What each group re-places while it closes, and what is placed after all are closed.
+/// What solveLoopClosure places when, so that each joint is placed once a step in its final
+/// place and a group's Newton evaluations re-place only what its variables move. A joint's
+/// placement depends on the variables on its tree path from ground; a group's evaluations change
+/// its unknowns and, piece by piece along a step (continuation), its loops' driven variables.
+/// With `last` the last group (in solve order) with one of its variables on the path, the joint
+/// is final once that group is closed: placed first (none on its path), by that group's
+/// evaluations (a joint its loops read), or after that group's step. A group's loop equations
+/// are relative, so what lies above its loops' ancestors may be stale while it closes; only its
+/// own loops' joints that it does not move but a later group does must be placed for its step
+/// when it starts (place_start).
 template <typename S> void buildPlacementLists(const ModelTpl<S>& model, ActuationTpl<S>& a)
 {
-  std::vector<char> covered(model.joints.size(), 0);
-  std::vector<int> group_of_unknown(model.variables.size(), -1);
-  for (std::size_t gi = 0; gi < a.groups.size(); ++gi)
-    for (int var : a.groups[gi].unknowns) group_of_unknown[static_cast<std::size_t>(var)] = static_cast<int>(gi);
-  for (std::size_t gi = 0; gi < a.groups.size(); ++gi) {
-    auto& g = a.groups[gi];
-    std::vector<char> need(model.joints.size(), 0);
+  const auto nj = model.joints.size();
+  const int ng = static_cast<int>(a.groups.size());
+  // Per variable, the groups whose evaluations change it (its unknowns and its loops' driven).
+  std::vector<std::vector<int>> groups_of_variable(model.variables.size());
+  for (int gi = 0; gi < ng; ++gi) {
+    for (int var : a.groups[static_cast<std::size_t>(gi)].unknowns) groups_of_variable[static_cast<std::size_t>(var)].push_back(gi);
+    for (int var : a.groups[static_cast<std::size_t>(gi)].driven) groups_of_variable[static_cast<std::size_t>(var)].push_back(gi);
+  }
+  const auto parentJoint = [&](int joint) {
+    return model.links[static_cast<std::size_t>(model.joints[static_cast<std::size_t>(joint)].parent)].tree_joint;
+  };
+  // last[j]: the last group with a variable on j's path (-1: none). moves[g][j]: whether g has one.
+  std::vector<int> last(nj, -1);
+  std::vector<std::vector<char>> moves(static_cast<std::size_t>(ng), std::vector<char>(nj, 0));
+  const auto inherit = [&](int j) {
+    const auto ju = static_cast<std::size_t>(j);
+    const int p = parentJoint(j);
+    if (p >= 0) {
+      last[ju] = last[static_cast<std::size_t>(p)];
+      for (auto& m : moves) m[ju] = m[static_cast<std::size_t>(p)];
+    }
+    const auto& jt = model.joints[ju];
+    for (int var : {jt.var_theta, jt.var_s})
+      if (var >= 0)
+        for (int gi : groups_of_variable[static_cast<std::size_t>(var)]) {
+          last[ju] = std::max(last[ju], gi);
+          moves[static_cast<std::size_t>(gi)][ju] = 1;
+        }
+  };
+  for (int tj : model.tree_order) inherit(tj);
+  for (const auto& loop : model.loops) inherit(loop.cut_joint);
+  // What each group's loops read (tree paths to both ends) and their own tree joints.
+  std::vector<std::vector<char>> reads(static_cast<std::size_t>(ng), std::vector<char>(nj, 0));
+  std::vector<std::vector<char>> own(static_cast<std::size_t>(ng), std::vector<char>(nj, 0));
+  for (int gi = 0; gi < ng; ++gi) {
+    auto& g = a.groups[static_cast<std::size_t>(gi)];
     for (int l : g.loops) {
       const auto& loop = model.loops[static_cast<std::size_t>(l)];
-      for (int tj : loop.placed_tree_joints) need[static_cast<std::size_t>(tj)] = 1;
+      for (int tj : loop.placed_tree_joints) reads[static_cast<std::size_t>(gi)][static_cast<std::size_t>(tj)] = 1;
+      for (int j : loop.joints)
+        if (j != loop.cut_joint) own[static_cast<std::size_t>(gi)][static_cast<std::size_t>(j)] = 1;
       g.place_cut.push_back(loop.cut_joint);
     }
-    for (int tj : model.tree_order)
-      if (need[static_cast<std::size_t>(tj)]) {
-        g.place_tree.push_back(tj);
-        covered[static_cast<std::size_t>(tj)] = 1;
-        // A later group's unknown moves this group's loops after they were closed.
-        const auto& jt = model.joints[static_cast<std::size_t>(tj)];
-        for (int var : {jt.var_theta, jt.var_s})
-          if (var >= 0 && group_of_unknown[static_cast<std::size_t>(var)] > static_cast<int>(gi))
-            a.place_all_after_closure = true;
-      }
   }
-  for (int tj : model.tree_order)
-    if (!covered[static_cast<std::size_t>(tj)]) a.place_rest.push_back(tj);
+  const auto placedByNewton = [&](int gi, int j) {  // a tree joint group gi's evaluations re-place
+    return reads[static_cast<std::size_t>(gi)][static_cast<std::size_t>(j)] && moves[static_cast<std::size_t>(gi)][static_cast<std::size_t>(j)];
+  };
+  // Every joint (tree order: a parent before its children; the cut joints after the tree).
+  std::vector<int> order = model.tree_order;
+  for (const auto& loop : model.loops) order.push_back(loop.cut_joint);
+  for (int j : order) {
+    const auto ju = static_cast<std::size_t>(j);
+    const auto& jt = model.joints[ju];
+    if (jt.cut) {  // placed by its own group's evaluations; again only if a later group moves it
+      if (last[ju] > a.loop_group[static_cast<std::size_t>(jt.loop)])
+        a.groups[static_cast<std::size_t>(last[ju])].place_after.push_back(j);
+      continue;
+    }
+    for (int gi = 0; gi < ng; ++gi) {
+      auto& g = a.groups[static_cast<std::size_t>(gi)];
+      if (placedByNewton(gi, j)) g.place_tree.push_back(j);
+      if (own[static_cast<std::size_t>(gi)][ju] && !moves[static_cast<std::size_t>(gi)][ju] && last[ju] > gi)
+        g.place_start.push_back(j);
+    }
+    if (last[ju] < 0)
+      a.place_first.push_back(j);
+    else if (!placedByNewton(last[ju], j))
+      a.groups[static_cast<std::size_t>(last[ju])].place_after.push_back(j);
+  }
 }
 
 /// Per group: the sign of every unknown's joint in every loop of the group, and the tree joints

@@ -462,20 +462,23 @@ S correctionSize(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, const Grou
   return c;
 }
 
-/// J_u with each loop's rows turned from k's frame into the base frame's orientation (in out),
-/// so that J_u at two poses can be compared. Written out: the matrices are a few rows and columns.
+/// J_u with each loop's rows turned from k's frame into the orientation of the loop's ancestor
+/// link (in out), so that J_u at two poses can be compared. Written out: the matrices are a few rows and columns.
 template <typename S>
 void orientedJacobian(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, const DataTpl<S>& data,
                       const MatrixXTpl<S>& ju, MatrixXTpl<S>& out)
 {
   for (std::size_t li = 0; li < mg.loops.size(); ++li) {
     const auto& loop = model.loops[static_cast<std::size_t>(mg.loops[li])];
-    const auto& r = data.oMi[static_cast<std::size_t>(loop.child_link)].matrix();
     const Eigen::Index row = 6 * static_cast<Eigen::Index>(li);
-    if (loop.child_link == 0) {  // closing into ground: its frame is the base frame
+    if (loop.child_link == loop.ancestor) {  // closing into its ancestor: already in its frame
       out.middleRows(row, 6) = ju.middleRows(row, 6);
       continue;
     }
+    // The closing link's orientation in the ancestor's frame: what the loop's own motion turns,
+    // not the joints above it (which a group's closure may see from the last step).
+    const Matrix3Tpl<S> r = data.oMi[static_cast<std::size_t>(loop.ancestor)].linear().transpose() *
+                            data.oMi[static_cast<std::size_t>(loop.child_link)].linear();
     for (Eigen::Index c = 0; c < ju.cols(); ++c)
       for (Eigen::Index block = row; block < row + 6; block += 3)
         for (Eigen::Index i = 0; i < 3; ++i)
@@ -510,7 +513,7 @@ template <typename Mat> int determinantSign(Mat& m)
 }
 
 /// Whether J_u turned through a singular matrix since the last solution: det(J_last^T J_u) < 0,
-/// both in the base frame's orientation (J_last^T J_last is positive definite, and the
+/// both in each loop's ancestor's orientation (J_last^T J_last is positive definite, and the
 /// determinant of J_last^T J_u changes sign only where J_u loses rank on the way). With the
 /// driven values still advancing, that is a change point crossed, not a fold. Keeps the oriented
 /// J_u as the next step's J_last.
@@ -796,9 +799,13 @@ template <typename S, typename VecQ>
   LoopClosureResultTpl<S> result;
   data.closed = false;
   data.oMi[0].setIdentity();
+  // Each joint is placed once in its final place (buildPlacementLists): first what no unknown
+  // moves, then per group what its Newton evaluations re-place, and after it what it finished.
+  for (int ji : task.place_first) detail::placeTreeJoint(model, data, q, ji);
   for (int gi = 0; gi < static_cast<int>(task.groups.size()); ++gi) {
     const LoopGroupTpl<S>& mg = task.groups[static_cast<std::size_t>(gi)];
     GroupDataTpl<S>& g = data.groups[static_cast<std::size_t>(gi)];
+    for (int ji : mg.place_start) detail::placeTreeJoint(model, data, q, ji);
     const bool warm = g.warm;
     const detail::GroupStepTpl<S> step = warm ? detail::continueGroup(model, task, mg, data, g, q, settings)
                                               : detail::assembleGroup(model, task, mg, data, g, q, settings);
@@ -826,12 +833,12 @@ template <typename S, typename VecQ>
     }
     result.iterations = std::max(result.iterations, step.iterations);
     result.substeps += step.substeps;
-  }
-  // The rest of the tree (the open chains beyond the loops), at the closed q.
-  if (task.place_all_after_closure) {
-    detail::placeAll(model, data, q);
-  } else {
-    for (int ji : task.place_rest) detail::placeTreeJoint(model, data, q, ji);
+    for (int ji : mg.place_after) {
+      if (model.joints[static_cast<std::size_t>(ji)].cut)
+        detail::placeJoint(model, data, q, ji);
+      else
+        detail::placeTreeJoint(model, data, q, ji);
+    }
   }
   data.closed = result.status == SolveStatus::Ok;
   return result;
