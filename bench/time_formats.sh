@@ -14,22 +14,7 @@ exe="$build/mlrobot"
 src=$(cd "$(dirname "$0")/.." && pwd)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-python3 - "$src/data/kulkarni1985/config.json" "$tmp" "$steps" <<'PY'
-import json, sys
-src, tmp, steps = sys.argv[1], sys.argv[2], int(sys.argv[3])
-c = json.load(open(src))
-c["motion"]["steps"] = steps
-for d in c["motion"]["driven"]:
-    d["increment"] = d["increment"] * 1e-4
-for l in c["links"]:
-    l.update(mass=10.0, com=[-2.0, 0.0, 0.0],
-             inertia=dict(ixx=0.0, iyy=0.0, izz=1.0, ixy=0.0, ixz=0.0, iyz=0.0))
-c["gravity"] = [0.0, 32.2, 0.0]
-for name, fmt, checks in (("csv", "csv", 1), ("npy", "npy", 1), ("npy-nochecks", "npy", 0)):
-    c["output"] = {"directory": f"{tmp}/{name}", "format": fmt}
-    c["solver"] = {"checks": checks}
-    json.dump(c, open(f"{tmp}/{name}.json", "w"), indent=1)
-PY
+python3 "$src/bench/python/format_configs.py" "$src/data/kulkarni1985/config.json" "$tmp" "$steps"
 for ((i = 0; i < repeats; ++i)); do
   for name in csv npy npy-nochecks; do
     /usr/bin/time -f "%U %S %e" -o "$tmp/time" "$exe" run "$tmp/$name.json" >/dev/null
