@@ -2,8 +2,8 @@
 // place_start, place_after): each joint once a step in its final place, and a group's Newton
 // evaluations re-place only what its unknowns move.
 //
-// The hard case: a four-bar A mounted on the coupler of a four-bar B, with A's cut joint listed
-// first, so that A's group is solved first although B's unknowns move A's ancestor (its joints
+// The hard case: a four-bar A mounted on the coupler of a four-bar B (A's fourth joint on a
+// fixed mount), with A's cut joint listed first, so that A's group is solved first although B's unknowns move A's ancestor (its joints
 // above are then stale while A closes; A's equations are relative, so that must not matter), and
 // A's joints are placed once more, finally, after B has closed. The same mechanism with B's cut
 // joint first is solved in tree order. Checks (consistency checks of the placement schedule against
@@ -37,14 +37,15 @@ std::string stackedFourBars(bool a_first)
   "name": "four-bar A on the coupler of four-bar B",
   "units": {"length": "m", "angle": "deg"},
   "links": [{"name": "b_crank"}, {"name": "b_coupler"}, {"name": "b_rocker"},
-            {"name": "a_crank"}, {"name": "a_coupler"}, {"name": "a_rocker"}],
+            {"name": "a_crank"}, {"name": "a_coupler"}, {"name": "a_rocker"}, {"name": "a_mount"}],
   "joints": [
     {"name": "B1", "type": "revolute", "parent": "ground", "child": "b_crank", "origin": {"xyz": [0, 0, 0]}, "axis": [0, 0, 1]},
     {"name": "B2", "type": "revolute", "parent": "b_crank", "child": "b_coupler", "origin": {"xyz": [1, 0, 0]}, "axis": [0, 0, 1]},
     {"name": "B4", "type": "revolute", "parent": "ground", "child": "b_rocker", "origin": {"xyz": [3, 0, 0]}, "axis": [0, 0, 1]},
     {"name": "A1", "type": "revolute", "parent": "b_coupler", "child": "a_crank", "origin": {"xyz": [0.5, 0.5, 0]}, "axis": [0, 0, 1]},
     {"name": "A2", "type": "revolute", "parent": "a_crank", "child": "a_coupler", "origin": {"xyz": [0.5, 0, 0]}, "axis": [0, 0, 1]},
-    {"name": "A4", "type": "revolute", "parent": "b_coupler", "child": "a_rocker", "origin": {"xyz": [2, 0.5, 0]}, "axis": [0, 0, 1]},
+    {"name": "A0", "type": "fixed", "parent": "b_coupler", "child": "a_mount", "origin": {"xyz": [2, 0.5, 0]}},
+    {"name": "A4", "type": "revolute", "parent": "a_mount", "child": "a_rocker", "origin": {"xyz": [0, 0, 0]}, "axis": [0, 0, 1]},
     )" + (a_first ? a_cut + ",\n    " + b_cut : b_cut + ",\n    " + a_cut) +
          R"(
   ],
@@ -70,16 +71,28 @@ Solved solveSteps(bool a_first)
   REQUIRE(task.groups.size() == 2);
   const std::string first_cut = m.joints[static_cast<std::size_t>(m.loops[static_cast<std::size_t>(task.groups[0].loops[0])].cut_joint)].name;
   REQUIRE(first_cut == (a_first ? "A3" : "B3"));
+  const auto names = [&](const std::vector<int>& joints) {
+    std::vector<std::string> out;
+    for (int j : joints) out.push_back(m.joints[static_cast<std::size_t>(j)].name);
+    std::sort(out.begin(), out.end());
+    return out;
+  };
   // What B's group places once after its step: in the inverted order A's joints and cut joint
-  // (B's unknown B2 moves them after A closed), in tree order nothing.
-  std::vector<std::string> after;
-  for (int j : task.groups[1].place_after) after.push_back(m.joints[static_cast<std::size_t>(j)].name);
-  CHECK(task.groups[0].place_after.empty());
-  std::sort(after.begin(), after.end());
-  if (a_first)
-    CHECK(after == std::vector<std::string>{"A1", "A2", "A3", "A4"});
-  else
-    CHECK(after.empty());
+  // (B's unknown B2 moves them after A closed); in tree order the fixed joint A0, which B moves
+  // and A only reads. What A's group places when its turn starts: in the inverted order A0,
+  // which carries no variable of A's (A reads it relative to its ancestor b_coupler, at step 1
+  // before anything else has placed it); in tree order nothing. A's own joints are placed by its
+  // evaluations (place_tree) in tree order, and nothing is placed after A there.
+  CHECK(task.groups[1].place_start.empty());
+  if (a_first) {
+    CHECK(task.groups[0].place_after.empty());
+    CHECK(names(task.groups[1].place_after) == std::vector<std::string>{"A0", "A1", "A2", "A3", "A4"});
+    CHECK(names(task.groups[0].place_start) == std::vector<std::string>{"A0"});
+  } else {
+    CHECK(names(task.groups[0].place_after) == std::vector<std::string>{"A0"});
+    CHECK(task.groups[1].place_after.empty());
+    CHECK(task.groups[0].place_start.empty());
+  }
   Data data(m, task), fresh(m);
   VectorX q = c.q_start, qd = VectorX::Zero(m.nv()), qdd = qd;
   Solved out;
@@ -103,7 +116,8 @@ Solved solveSteps(bool a_first)
       CHECK((closing.matrix() - fresh.oMi[static_cast<std::size_t>(loop.child_link)].matrix()).norm() < 1e-12);
     }
     std::map<std::string, double> byName;
-    for (const auto& jt : m.joints) byName[jt.name] = q[jt.var_theta];
+    for (const auto& jt : m.joints)
+      if (jt.var_theta >= 0) byName[jt.name] = q[jt.var_theta];
     out.q.push_back(byName);
   }
   return out;
