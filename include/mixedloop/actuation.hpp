@@ -27,17 +27,17 @@ template <typename S> struct LoopGroupTpl {
   /// The group's length scale L (the largest of its loops'): rows are (translation / L, rotation)
   /// and prismatic columns are multiplied by L.
   S scale = S(1);
-  /// The tree joints whose placements the group's loop equations read and its unknowns move (on
-  /// the tree paths to both ends of each loop, below the first of its unknowns; in tree order):
-  /// what a Newton evaluation re-places, with the loops' cut joints (`place_cut`). A loop's
-  /// equations are relative (its rows are in its closing link's frame), so the joints above a
-  /// loop's ancestor need not be current while it closes: solveLoopClosure places each of them
-  /// once a step (ActuationTpl::place_first, `place_after`).
+  /// The tree joints whose placements the group's loop equations read and its variables (its
+  /// unknowns, its loops' driven variables) move, in tree order: what a Newton evaluation
+  /// re-places, with the loops' cut joints (`place_cut`). A loop's equations are relative (its
+  /// rows are in its closing link's frame), so the joints above a loop's ancestor need not be
+  /// current while it closes: solveLoopClosure places each of them once a step
+  /// (ActuationTpl::place_first, `place_after`).
   std::vector<int> place_tree;
   std::vector<int> place_cut;
-  /// Tree joints of the group's loops that its unknowns do not move but a later group's do (so
-  /// that their final placement comes after this group): placed once when the group's step
-  /// starts, so that its loops see this step's driven values.
+  /// Tree joints of the group's loops that its variables do not move but a later group's do (so
+  /// that their final placement comes after this group): placed once when the group's turn
+  /// starts, so that its loops read them in this step's place relative to their ancestors.
   std::vector<int> place_start;
   /// Joints (tree and cut joints, in tree order) whose placement is final once this group is
   /// closed (no later group moves them) and that its Newton evaluations do not place: placed
@@ -71,8 +71,8 @@ template <typename S> struct ActuationTpl {
   std::vector<int> unknown_index;      ///< per variable: position in unknown_variables, or -1
   std::vector<LoopGroupTpl<S>> groups;
   std::vector<int> loop_group;  ///< per loop: its group
-  /// Tree joints that no unknown moves (only driven and fixed joints on their path from ground),
-  /// in tree order: placed once at the start of solveLoopClosure, final.
+  /// Tree joints that no group's variables move (on their path from ground only fixed joints and
+  /// driven joints of no loop), in tree order: placed once at the start of solveLoopClosure, final.
   std::vector<int> place_first;
   std::uint64_t id = 0;        ///< a new one per makeActuation (kept by copies and cast)
   std::uint64_t model_id = 0;  ///< the Model it was made for

@@ -799,7 +799,7 @@ template <typename S, typename VecQ>
   LoopClosureResultTpl<S> result;
   data.closed = false;
   data.oMi[0].setIdentity();
-  // Each joint is placed once in its final place (buildPlacementLists): first what no unknown
+  // Each joint is placed once in its final place (buildPlacementLists): first what no group
   // moves, then per group what its Newton evaluations re-place, and after it what it finished.
   for (int ji : task.place_first) detail::placeTreeJoint(model, data, q, ji);
   for (int gi = 0; gi < static_cast<int>(task.groups.size()); ++gi) {
