@@ -121,6 +121,20 @@ PinRobot buildPinocchio(const ml::Model& m)
   return r;
 }
 
+/// The driven values of a step (mixedloop's indices in mq, mqd, mqdd) into a Pinocchio
+/// pipeline's q, qd, qdd.
+template <typename V>
+void copyDriven(const ml::bench::Case& c, const PinRobot& r, const V& mq, const V& mqd, const V& mqdd,
+                Eigen::VectorXd& q, Eigen::VectorXd& qd, Eigen::VectorXd& qdd)
+{
+  for (const auto& d : c.motion) {
+    const int i = r.var_index[static_cast<std::size_t>(d.variable)];
+    q[i] = mq[d.variable];
+    qd[i] = mqd[d.variable];
+    qdd[i] = mqdd[d.variable];
+  }
+}
+
 /// The Pinocchio pipeline's state: everything sized once.
 struct PinStep {
   const ml::bench::Case& c;
@@ -160,12 +174,7 @@ struct PinStep {
 
   template <typename V> void setDriven(const V& mq, const V& mqd, const V& mqdd)
   {
-    for (const auto& d : c.motion) {
-      const int i = r.var_index[static_cast<std::size_t>(d.variable)];
-      q[i] = mq[d.variable];
-      qd[i] = mqd[d.variable];
-      qdd[i] = mqdd[d.variable];
-    }
+    copyDriven(c, r, mq, mqd, mqdd, q, qd, qdd);
   }
 
   /// Residual of the loop (world frame), scaled as mixedloop scales it; returns its norm.
@@ -415,11 +424,9 @@ template <int NU, int ND> struct PinExpertStep {
 
   template <typename V> void setDriven(const V& mq, const V& mqd, const V& mqdd)
   {
+    copyDriven(c, r, mq, mqd, mqdd, q, qd, qdd);
     for (const auto& d : c.motion) {
       const int i = r.var_index[static_cast<std::size_t>(d.variable)];
-      q[i] = mq[d.variable];
-      qd[i] = mqd[d.variable];
-      qdd[i] = mqdd[d.variable];
       // Every driven variable of the loop-only model, the ones on both paths included: they
       // place the loop in the world frame, where its equations are written.
       const int l = loop_index[static_cast<std::size_t>(i)];
