@@ -293,8 +293,10 @@ void TableValues::fillReactions(const Data& data, double* out) const
     const auto ji = static_cast<std::size_t>(j);
     const auto& joint = model_.joints[ji];
     const Vector6& r = data.reaction[ji];
-    if (frame_ == OutputFrame::Link) {
-      const Matrix3 cRo = data.oMi[static_cast<std::size_t>(joint.child)].linear().transpose();
+    const bool link_frame = frame_ == OutputFrame::Link;
+    const Matrix3 cRo = link_frame ? Matrix3(data.oMi[static_cast<std::size_t>(joint.child)].linear().transpose())
+                                   : Matrix3::Identity();
+    if (link_frame) {
       out = put3(out, Vector3(cRo * r.head<3>()));
       out = put3(out, Vector3(cRo * r.tail<3>()));
     } else {
@@ -306,11 +308,8 @@ void TableValues::fillReactions(const Data& data, double* out) const
     *out++ = primary >= 0 ? data.effort[primary] : kNaN;
     if (cylindrical_) *out++ = joint.type == JointType::Cylindrical ? data.effort[joint.var_s] : kNaN;
     // indeterminate: empty unless computeReactionFreedoms ran after the step's computeDynamics.
-    const Matrix3 to_frame = frame_ == OutputFrame::Link
-                                 ? Matrix3(data.oMi[static_cast<std::size_t>(joint.child)].linear().transpose())
-                                 : Matrix3::Identity();
     *out++ = data.reaction_freedom_current && ji < data.reaction_freedom.size()
-                 ? conventionCode(data.reaction_freedom[ji], to_frame)
+                 ? conventionCode(data.reaction_freedom[ji], cRo)
                  : kNaN;
   }
 }

@@ -485,20 +485,18 @@ void computeReactionFreedoms(const ModelTpl<S>& model, const ActuationTpl<S>& ta
     if (!(mg.nu() < mg.rows())) continue;
     GroupStaticsTpl<S>& st = data.statics[gi];
     const int nl = static_cast<int>(mg.loops.size());
-    const Eigen::Index rows = mg.rows(), rank = st.qr.rank(), reflectors = st.qr.hCoeffs().size();
-    const Eigen::Index columns = data.reaction_freedom[static_cast<std::size_t>(mg.place_cut[0])].cols();
-    for (Eigen::Index k = 0; k < columns; ++k) {
-      // Column rank + k of Q (0 past the null space's dimension, where J_u lost no rank).
+    const Eigen::Index rank = st.qr.rank(), reflectors = st.qr.hCoeffs().size();
+    // rows - nu columns (the Data's reaction_freedom); rank <= nu, so rank + k < rows.
+    for (Eigen::Index k = 0; k < mg.rows() - mg.nu(); ++k) {
+      // Column rank + k of Q: a direction of Y's null space.
       st.self_stress.setZero();
-      if (rank + k < rows) {
-        st.self_stress.coeffRef(rank + k) = S(1);
-        for (Eigen::Index i = reflectors - 1; i >= 0; --i)
-          detail::applyReflector(st.qr.matrixQR(), i, st.qr.hCoeffs().coeff(i), st.self_stress);
-        if (nl == 1)
-          detail::backSubstituteTransposed<6>(st.hessian, st.self_stress);
-        else
-          detail::backSubstituteTransposed<Eigen::Dynamic>(st.hessian, st.self_stress);
-      }
+      st.self_stress.coeffRef(rank + k) = S(1);
+      for (Eigen::Index i = reflectors - 1; i >= 0; --i)
+        detail::applyReflector(st.qr.matrixQR(), i, st.qr.hCoeffs().coeff(i), st.self_stress);
+      if (nl == 1)
+        detail::backSubstituteTransposed<6>(st.hessian, st.self_stress);
+      else
+        detail::backSubstituteTransposed<Eigen::Dynamic>(st.hessian, st.self_stress);
       detail::addReactionFreedom(model, mg, data, st, data.groups[gi].scale, k);
     }
   }
