@@ -147,7 +147,7 @@ std::string comparedVariableName(const Model& model, int v)
 {
   const Variable& var = model.variables[static_cast<std::size_t>(v)];
   const auto& j = model.joints[static_cast<std::size_t>(var.joint)];
-  if (j.type == JointType::Cylindrical) return j.name + "." + toString(var.kind);
+  if (j.nq() > 1) return j.name + "." + variableName(j.type, var);
   return j.name;
 }
 

@@ -21,6 +21,7 @@
 #include <map>
 #include <set>
 #include <unordered_map>
+#include <tuple>
 #include <utility>
 
 namespace mixedloop {
@@ -301,7 +302,6 @@ class Reader {
   std::string file_;
 };
 
-using Vector2 = Eigen::Matrix<double, 2, 1>;
 
 TransformTpl<double> readOrigin(const Reader& r, const json& obj, const char* key,
                                 const std::string& path, double to_rad)
@@ -322,8 +322,10 @@ JointType readJointType(const Reader& r, const json& v, const std::string& path)
   if (t == "prismatic") return JointType::Prismatic;
   if (t == "cylindrical") return JointType::Cylindrical;
   if (t == "fixed") return JointType::Fixed;
+  if (t == "universal") return JointType::Universal;
+  if (t == "spherical") return JointType::Spherical;
   r.fail(path, "unknown joint type '" + t +
-                   "' (expected revolute, prismatic, cylindrical or fixed)");
+                   "' (expected revolute, prismatic, cylindrical, universal, spherical or fixed)");
 }
 
 Inertia readInertia(const Reader& r, const json& link, const std::string& path)
@@ -343,21 +345,28 @@ Inertia readInertia(const Reader& r, const json& link, const std::string& path)
   return in;
 }
 
-/// A motion value of a driven joint: a number, or [theta, s] for a cylindrical joint. Angles
-/// (the theta part of positions and increments) are multiplied by `angle`.
-Vector2 readMotionValue(const Reader& r, const json& v, const std::string& path, JointType type,
-                        double angle)
+/// A motion value of a driven joint, one entry per variable (the rest zero): a number for a
+/// joint of one variable, an array in variable order otherwise ([theta, s] cylindrical,
+/// [theta1, theta2] universal, [rx, ry, rz] spherical). Angles are multiplied by `angle`.
+Vector3 readMotionValue(const Reader& r, const json& v, const std::string& path, const Model& m,
+                        const JointTpl<double>& jt, double angle)
 {
-  Vector2 x = Vector2::Zero();
-  if (type == JointType::Cylindrical) {
-    if (!v.is_array())
-      r.fail(path, std::string("expected a 2-element array [theta, s] for a cylindrical joint, got ") +
-                       typeName(v));
-    x = r.vector<2>(v, path);
-    x[0] *= angle;
+  Vector3 x = Vector3::Zero();
+  const int n = jt.nq();
+  if (n > 1) {
+    std::string names;
+    for (int var = jt.var_first; var < jt.varEnd(); ++var)
+      names += std::string(names.empty() ? "" : ", ") + variableName(jt.type, m.variables[static_cast<std::size_t>(var)]);
+    const std::string what = " [" + names + "] for a " + toString(jt.type) + " joint, got ";
+    if (!v.is_array()) r.fail(path, "expected a " + std::to_string(n) + "-element array" + what + typeName(v));
+    if (v.size() != static_cast<std::size_t>(n))
+      r.fail(path, "expected an array of " + std::to_string(n) + " numbers" + what + "an array of " + std::to_string(v.size()));
+    for (int k = 0; k < n; ++k) x[k] = r.number(v[static_cast<std::size_t>(k)], child(path, static_cast<std::size_t>(k)));
   } else {
-    x[0] = r.number(v, path) * (type == JointType::Revolute ? angle : 1.0);
+    x[0] = r.number(v, path);
   }
+  for (int k = 0; k < n; ++k)
+    if (isAngle(m.variables[static_cast<std::size_t>(jt.var_first + k)].kind)) x[k] *= angle;
   return x;
 }
 
@@ -438,31 +447,59 @@ Units readUnits(const Reader& r, const json& doc, bool urdf_robot)
   return units;
 }
 
-/// The placement of an inline joint: "dh" or "origin" / "axis" / "child_origin".
-std::pair<Transform, Transform> readPlacement(const Reader& r, const json& j, const std::string& p,
-                                              double to_rad)
+/// The placement of an inline joint: "dh" or "origin" / "axis" / "child_origin" (and "axis2" of
+/// a universal joint, returned in the frame of pre). Universal and spherical joints take the
+/// origin / axis form only (DH is a one-axis convention); a spherical joint has no axis.
+struct InlinePlacement {
+  Transform pre, post;
+  Vector3 axis2 = Vector3::UnitX();
+};
+
+InlinePlacement readPlacement(const Reader& r, const json& j, const std::string& p, JointType type,
+                              double to_rad)
 {
   const json* dh = r.find(j, "dh");
   const bool origin_axis = r.find(j, "origin") || r.find(j, "axis") || r.find(j, "child_origin");
+  const bool multi_axis = type == JointType::Universal || type == JointType::Spherical;
+  if (dh && multi_axis)
+    r.fail(child(p, "dh"), std::string("a ") + toString(type) +
+                               " joint is given by \"origin\" (and \"axis\"), not \"dh\": the Denavit-Hartenberg form places one axis");
   if (dh && origin_axis)
     r.fail(p, "give the placement either as \"dh\" or as \"origin\"/\"axis\", not both");
-  if (!dh && !origin_axis)
+  if (!dh && !origin_axis && !multi_axis)
     r.fail(p, "missing placement: give \"dh\" {a, alpha, theta, s} or \"origin\" and \"axis\"");
+  if (type == JointType::Spherical && r.find(j, "axis"))
+    r.fail(child(p, "axis"), "a spherical joint has no axis (its rotation is about every axis through its origin)");
+  if (r.find(j, "axis2") && type != JointType::Universal)
+    r.fail(child(p, "axis2"), "only a universal joint has a second axis");
+  if (type == JointType::Universal && !r.find(j, "axis2"))
+    r.fail(p, "a universal joint needs \"axis2\", its second axis (in the frame after the first rotation)");
+  InlinePlacement out;
   if (dh) {
     const std::string q = child(p, "dh");
     r.checkKeys(*dh, q, {"a", "alpha", "theta", "s"});
-    return dhPlacement<double>(r.number(*dh, "a", q, 0.0), r.number(*dh, "alpha", q, 0.0) * to_rad,
-                               r.number(*dh, "theta", q, 0.0) * to_rad, r.number(*dh, "s", q, 0.0));
+    std::tie(out.pre, out.post) =
+        dhPlacement<double>(r.number(*dh, "a", q, 0.0), r.number(*dh, "alpha", q, 0.0) * to_rad,
+                            r.number(*dh, "theta", q, 0.0) * to_rad, r.number(*dh, "s", q, 0.0));
+    return out;
   }
   const Transform origin = readOrigin(r, j, "origin", p, to_rad);
   const Transform child_origin = readOrigin(r, j, "child_origin", p, to_rad);
-  const Vector3 axis = r.vector3(j, "axis", p, Vector3::UnitX());
+  const Vector3 axis = type == JointType::Spherical ? Vector3(Vector3::UnitZ()) : r.vector3(j, "axis", p, Vector3::UnitX());
   if (!(axis.norm() > 0.0)) r.fail(child(p, "axis"), "axis is zero");
   try {
-    return originAxisPlacement<double>(origin, axis, child_origin);
+    std::tie(out.pre, out.post) = originAxisPlacement<double>(origin, axis, child_origin);
   } catch (const std::invalid_argument& e) {
     r.fail(child(p, "axis"), e.what());
   }
+  if (type == JointType::Universal) {
+    const Vector3 axis2 = r.vector3(j, "axis2", p);
+    if (!(axis2.norm() > 0.0)) r.fail(child(p, "axis2"), "axis2 is zero");
+    out.axis2 = secondAxisInJointFrame<double>(axis, axis2);
+    if (!(Vector3::UnitZ().cross(out.axis2.normalized()).norm() >= 1e-6))
+      r.fail(child(p, "axis2"), "axis2 is parallel to axis: the two axes of a universal joint must cross at an angle");
+  }
+  return out;
 }
 
 /// The inline robot: "links" and "joints".
@@ -484,14 +521,14 @@ void readInlineRobot(const Reader& r, const json& doc, double to_rad, ModelBuild
     const std::string p = child("joints", i);
     const json& j = joints[i];
     r.checkKeys(j, p, {"name", "description", "type", "parent", "child", "dh", "origin", "axis",
-                       "child_origin"});
+                       "axis2", "child_origin"});
     r.description(j, p);
     const std::string name = r.name(j, "name", p);
     const JointType type = readJointType(r, r.require(j, "type", p), child(p, "type"));
     const std::string parent = r.name(j, "parent", p);
     const std::string child_link = r.name(j, "child", p);
-    const auto placement = readPlacement(r, j, p, to_rad);
-    builder.addJoint(name, type, parent, child_link, placement.first, placement.second);
+    const InlinePlacement placement = readPlacement(r, j, p, type, to_rad);
+    builder.addJoint(name, type, parent, child_link, placement.pre, placement.post, placement.axis2);
   }
 }
 
@@ -642,31 +679,29 @@ void readDriven(const Reader& r, const json& motion, bool inline_robot, double t
     const json& d = driven[i];
     const auto& jt = m.joints[static_cast<std::size_t>(joint_index.find(joints[i]))];
     if (timed) {
-      if (jt.type == JointType::Cylindrical)
-        r.fail(child(p, "joint"), "joint '" + jt.name + "' is cylindrical: motion.trajectory drives joints of one variable");
-      const int var = jt.var_theta >= 0 ? jt.var_theta : jt.var_s;
-      cfg.motion.push_back(DrivenMotion{var, 0.0, 0.0, 0.0, 0.0});  // the trajectory gives the values
+      if (jt.nq() != 1)
+        r.fail(child(p, "joint"), "joint '" + jt.name + "' is " + toString(jt.type) +
+                                      ": motion.trajectory drives joints of one variable");
+      cfg.motion.push_back(DrivenMotion{jt.var_first, 0.0, 0.0, 0.0, 0.0});  // the trajectory gives the values
       continue;
     }
-    const Vector2 zero = Vector2::Zero();
+    const Vector3 zero = Vector3::Zero();
     auto value = [&](const char* key, double angle) {
       const json* v = r.find(d, key);
-      return v ? readMotionValue(r, *v, child(p, key), jt.type, angle) : zero;
+      return v ? readMotionValue(r, *v, child(p, key), m, jt, angle) : zero;
     };
-    const Vector2 position = readMotionValue(r, r.require(d, "position", p), child(p, "position"), jt.type, to_rad);
-    const Vector2 increment = value("increment", to_rad);
+    const Vector3 position = readMotionValue(r, r.require(d, "position", p), child(p, "position"), m, jt, to_rad);
+    const Vector3 increment = value("increment", to_rad);
     // As given, for the joints table (a driven angle is written in units.angle as the file has it).
-    const Vector2 position_given = readMotionValue(r, r.require(d, "position", p), child(p, "position"), jt.type, 1.0);
-    const Vector2 increment_given = value("increment", 1.0);
-    const Vector2 velocity = value("velocity", 1.0);  // rates are always rad/s or length/s
-    const Vector2 acceleration = value("acceleration", 1.0);
-    int k = 0;
-    for (int var : {jt.var_theta, jt.var_s}) {
-      if (var < 0) continue;
+    const Vector3 position_given = readMotionValue(r, r.require(d, "position", p), child(p, "position"), m, jt, 1.0);
+    const Vector3 increment_given = value("increment", 1.0);
+    const Vector3 velocity = value("velocity", 1.0);  // rates are always rad/s or length/s
+    const Vector3 acceleration = value("acceleration", 1.0);
+    for (int k = 0; k < jt.nq(); ++k) {
+      const int var = jt.var_first + k;
       cfg.motion.push_back(DrivenMotion{var, position[k], increment[k], velocity[k], acceleration[k]});
       cfg.motion_in_units.push_back(
           DrivenMotion{var, position_given[k], increment_given[k], velocity[k], acceleration[k]});
-      ++k;
     }
   }
 }
@@ -688,15 +723,13 @@ void readEstimates(const Reader& r, const json& motion, double to_rad, RunConfig
     const auto& jt = m.joints[static_cast<std::size_t>(j)];
     if (jt.type == JointType::Fixed)
       r.fail(p, "joint '" + jt.name + "' is fixed: estimates are for the unknown loop joints");
-    if (jt.nq() > 0 && cfg.actuation.isDriven(jt.var_theta >= 0 ? jt.var_theta : jt.var_s))
+    if (jt.nq() > 0 && cfg.actuation.isDriven(jt.var_first))
       r.fail(p, "joint '" + jt.name + "' is driven: estimates are for the unknown loop joints");
-    const Vector2 x = readMotionValue(r, it.value(), p, jt.type, to_rad);
-    int k = 0;
-    for (int var : {jt.var_theta, jt.var_s})
-      if (var >= 0) {
-        cfg.q_start[var] = x[k++];
-        cfg.estimated[static_cast<std::size_t>(var)] = 1;
-      }
+    const Vector3 x = readMotionValue(r, it.value(), p, m, jt, to_rad);
+    for (int k = 0; k < jt.nq(); ++k) {
+      cfg.q_start[jt.var_first + k] = x[k];
+      cfg.estimated[static_cast<std::size_t>(jt.var_first + k)] = 1;
+    }
   }
 }
 

@@ -90,15 +90,13 @@ class Summary {
   {
     const Model& m = config.model;
     const TableLayout& reactions = values.layout(Table::Reactions);
-    const int effort = columnOf(reactions, "effort"), effort_s = columnOf(reactions, "effort_s");
     for (int v : config.actuation.driven_variables) {
       const Variable& var = m.variables[static_cast<std::size_t>(v)];
       const auto& joint = m.joints[static_cast<std::size_t>(var.joint)];
-      const bool second = joint.type == JointType::Cylindrical && var.kind == VariableKind::S;
-      const int column = second ? effort_s : effort;
-      if (column < 0) continue;
+      const int column = effortCell(m, v).second;
+      if (column >= reactions.columns()) continue;
       Slot s;
-      s.extremum.name = joint.type == JointType::Cylindrical ? joint.name + "." + toString(var.kind) : joint.name;
+      s.extremum.name = joint.nq() > 1 ? joint.name + "." + variableName(joint.type, var) : joint.name;
       s.table = Table::Reactions;
       s.index = var.joint * reactions.columns() + column;
       s.stride = 0;
@@ -391,7 +389,7 @@ std::string dataJson(const RunConfig& config, const TableValues& values, const R
   for (const auto& l : m.links) links.push_back({{"name", l.name}, {"tree_joint", l.tree_joint}});
   json joints = json::array();
   for (const auto& j : m.joints) {
-    const int v = j.var_theta >= 0 ? j.var_theta : j.var_s;
+    const int v = j.var_first;
     joints.push_back({{"name", j.name},
                       {"type", toString(j.type)},
                       {"parent", j.parent},

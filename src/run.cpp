@@ -25,7 +25,7 @@ std::string variableName(const Model& m, int v)
 {
   const Variable& var = m.variables[static_cast<std::size_t>(v)];
   const auto& j = m.joints[static_cast<std::size_t>(var.joint)];
-  if (j.type == JointType::Cylindrical) return quoted(j.name) + "." + toString(var.kind);
+  if (j.nq() > 1) return quoted(j.name) + "." + mixedloop::variableName(j.type, var);
   return quoted(j.name);
 }
 
@@ -104,7 +104,7 @@ std::string mobilityText(const Model& m, const Actuation& a, const MobilityRepor
 /// Whether the task drives the joint (all its variables are driven together).
 bool jointDriven(const Actuation& a, const JointTpl<double>& j)
 {
-  return j.nq() > 0 && a.isDriven(j.var_theta >= 0 ? j.var_theta : j.var_s);
+  return j.nq() > 0 && a.isDriven(j.var_first);
 }
 
 std::string closureText(const Model& m, const LoopClosureResult& r)
@@ -140,7 +140,7 @@ std::string drivenValues(const Model& model, const Actuation& task, const RunCon
   s.precision(10);
   for (std::size_t di = 0; di < mg.driven.size(); ++di) {
     const int var = mg.driven[di];
-    const bool angle = model.variables[static_cast<std::size_t>(var)].kind == VariableKind::Theta;
+    const bool angle = isAngle(model.variables[static_cast<std::size_t>(var)].kind);
     const double value = g.last_driven.coeff(static_cast<Eigen::Index>(di));
     s << (di > 0 ? ", " : "") << variableName(model, var) << " = "
       << (angle ? value / config.units.toRadians() : value) << " "
@@ -221,7 +221,7 @@ void writeDrivenAnglesAsGiven(const Model& model, const std::vector<DrivenMotion
   for (std::size_t i = 0; i < motion.size(); ++i) {
     const DrivenMotion& m = motion[i];
     const DrivenMotion& g = in_units[i];
-    if (g.variable != m.variable || model.variables[static_cast<std::size_t>(m.variable)].kind != VariableKind::Theta)
+    if (g.variable != m.variable || !isAngle(model.variables[static_cast<std::size_t>(m.variable)].kind))
       continue;
     if (g.position * to_rad != m.position || g.increment * to_rad != m.increment) continue;
     joints[static_cast<std::size_t>(m.variable) * kJointsColumns] = g.position + double(step - 1) * g.increment;
@@ -478,7 +478,7 @@ std::string valuesText(const RunParts& run, const VectorX& q, const std::vector<
   s.precision(10);
   for (std::size_t i = 0; i < vars.size(); ++i) {
     const int v = vars[i];
-    const bool angle = m.variables[static_cast<std::size_t>(v)].kind == VariableKind::Theta;
+    const bool angle = isAngle(m.variables[static_cast<std::size_t>(v)].kind);
     s << (i ? ", " : "") << variableName(m, v) << " " << (angle ? q[v] / to_rad : q[v]) << " "
       << (angle ? (run.config.units.angle == AngleUnit::Degree ? "deg" : "rad") : run.config.units.length);
   }

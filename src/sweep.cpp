@@ -113,11 +113,11 @@ FastTarget fastTarget(const RunConfig& c, const json& doc, const std::vector<Pat
     const int j = c.model.findJoint(driven[i].at("joint").get<std::string>());
     const auto& joint = c.model.joints[static_cast<std::size_t>(j)];
     const int k = p.size() == 5 ? static_cast<int>(p[4].index) : 0;
-    if (k < 0 || k >= joint.nq() || (p.size() == 5) != (joint.type == JointType::Cylindrical)) return t;
+    if (k < 0 || k >= joint.nq() || (p.size() == 5) != (joint.nq() > 1)) return t;
     t.kind = FastTarget::Kind::Motion;
     t.index = motionEntry(c, driven, i) + static_cast<std::size_t>(k);
     t.field = static_cast<int>(f - std::begin(fields));
-    const bool angle = c.model.variables[static_cast<std::size_t>(c.motion[t.index].variable)].kind == VariableKind::Theta;
+    const bool angle = isAngle(c.model.variables[static_cast<std::size_t>(c.motion[t.index].variable)].kind);
     t.scale = angle && t.field <= 1 ? c.units.toRadians() : 1.0;  // rates are always rad/s
     return t;
   }

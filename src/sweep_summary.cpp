@@ -45,7 +45,7 @@ void writeSweepSummary(const SweepResult& result, const RunConfig& base, const s
     const Variable& var = base.model.variables[static_cast<std::size_t>(v)];
     const auto& joint = base.model.joints[static_cast<std::size_t>(var.joint)];
     std::string name = joint.name;
-    if (joint.type == JointType::Cylindrical) name += var.kind == VariableKind::S ? ".s" : ".theta";
+    if (joint.nq() > 1) name += std::string(".") + variableName(joint.type, var);
     text += "," + csvField("peak_effort:" + name);
   }
   text += ",sigma_min,residual_max,message\n";

@@ -2,6 +2,7 @@
 
 #include <mixedloop/table_values.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -95,12 +96,17 @@ TableValues::TableValues(const Model& model, const std::vector<Point>& points, c
                          OutputFrame frame)
     : model_(model), points_(points), frame_(frame), angle_factor_(1.0 / units.toRadians())
 {
-  for (const auto& j : model.joints) cylindrical_ = cylindrical_ || j.type == JointType::Cylindrical;
+  for (const auto& j : model.joints) {
+    cylindrical_ = cylindrical_ || j.type == JointType::Cylindrical;
+    extra_efforts_ = std::max(extra_efforts_, j.type == JointType::Cylindrical ? 0 : j.nq() - 1);
+  }
 
   TableLayout& joints = layouts_[static_cast<std::size_t>(Table::Joints)];
   joints = makeLayout(Table::Joints, {"joint", "var"}, {"q", "qd", "qdd"});
-  for (const Variable& v : model.variables)
-    addRow(joints, {model.joints[static_cast<std::size_t>(v.joint)].name, toString(v.kind)});
+  for (const Variable& v : model.variables) {
+    const auto& j = model.joints[static_cast<std::size_t>(v.joint)];
+    addRow(joints, {j.name, variableName(j.type, v)});
+  }
 
   TableLayout& pts = layouts_[static_cast<std::size_t>(Table::Points)];
   pts = makeLayout(Table::Points, {"point", "link"},
@@ -114,6 +120,7 @@ TableValues::TableValues(const Model& model, const std::vector<Point>& points, c
   TableLayout& reactions = layouts_[static_cast<std::size_t>(Table::Reactions)];
   std::vector<std::string> rcols{"fx", "fy", "fz", "mx", "my", "mz", "effort"};
   if (cylindrical_) rcols.push_back("effort_s");
+  for (int k = 0; k < extra_efforts_; ++k) rcols.push_back("effort_" + std::to_string(k + 2));
   rcols.push_back("indeterminate");
   reactions = makeLayout(Table::Reactions, {"joint"}, rcols);
   const std::size_t indeterminate = rcols.size() - 1;
@@ -124,6 +131,9 @@ TableValues::TableValues(const Model& model, const std::vector<Point>& points, c
     const std::size_t row = reactions.present.size() - rcols.size();
     reactions.present[row + 6] = j.nq() > 0;
     if (cylindrical_) reactions.present[row + 7] = j.type == JointType::Cylindrical;
+    const std::size_t extra = row + (cylindrical_ ? 8 : 7);
+    for (int k = 0; k < extra_efforts_; ++k)
+      reactions.present[extra + static_cast<std::size_t>(k)] = j.type != JointType::Cylindrical && k + 1 < j.nq();
   }
 
   TableLayout& solver = layouts_[static_cast<std::size_t>(Table::Solver)];
@@ -160,8 +170,12 @@ std::pair<int, int> effortCell(const Model& model, int variable)
 {
   const Variable& var = model.variables[static_cast<std::size_t>(variable)];
   const auto& joint = model.joints[static_cast<std::size_t>(var.joint)];
-  const bool second = joint.type == JointType::Cylindrical && var.kind == VariableKind::S;
-  return {var.joint, second ? 7 : 6};  // fx fy fz mx my mz effort [effort_s]
+  // fx fy fz mx my mz effort [effort_s] [effort_2 [effort_3]]
+  if (var.index == 0) return {var.joint, 6};
+  if (joint.type == JointType::Cylindrical) return {var.joint, 7};
+  bool cylindrical = false;
+  for (const auto& j : model.joints) cylindrical = cylindrical || j.type == JointType::Cylindrical;
+  return {var.joint, (cylindrical ? 7 : 6) + var.index};
 }
 
 StepValues TableValues::makeStepValues() const
@@ -208,12 +222,18 @@ std::string TableValues::rowName(Table t, int row, const std::string& column) co
   switch (t) {
     case Table::Joints: {
       const Variable& v = model_.variables[static_cast<std::size_t>(row)];
-      const bool cylindrical = model_.joints[static_cast<std::size_t>(v.joint)].type == JointType::Cylindrical;
-      return "of joint " + name + (cylindrical ? std::string(".") + toString(v.kind) : "");
+      const auto& j = model_.joints[static_cast<std::size_t>(v.joint)];
+      return "of joint " + name + (j.nq() > 1 ? std::string(".") + variableName(j.type, v) : "");
     }
     case Table::Points: return "of point " + name;
     case Table::Links: return "of link " + name;
-    case Table::Reactions: return "of joint " + name + (column == "effort_s" ? ".s" : "");
+    case Table::Reactions: {
+      if (column == "effort_s") return "of joint " + name + ".s";
+      if (column.rfind("effort_", 0) != 0) return "of joint " + name;
+      const auto& j = model_.joints[static_cast<std::size_t>(row)];
+      const int k = std::stoi(column.substr(7)) - 1;
+      return "of joint " + name + "." + variableName(j.type, model_.variables[static_cast<std::size_t>(j.var_first + k)]);
+    }
     case Table::Solver: return model_.loops.empty() ? "" : "of loop " + name;
     case Table::Count: break;
   }
@@ -245,7 +265,7 @@ std::string TableValues::firstNonFinite(const StepValues& values) const
 void TableValues::fillJoints(const VectorX& q, const VectorX& qd, const VectorX& qdd, double* out) const
 {
   for (int v = 0; v < model_.nv(); ++v) {
-    const bool angle = model_.variables[static_cast<std::size_t>(v)].kind == VariableKind::Theta;
+    const bool angle = isAngle(model_.variables[static_cast<std::size_t>(v)].kind);
     *out++ = angle ? q[v] * angle_factor_ : q[v];
     *out++ = qd[v];
     *out++ = qdd[v];
@@ -303,10 +323,12 @@ void TableValues::fillReactions(const Data& data, double* out) const
       out = put3(out, r.head<3>());
       out = put3(out, r.tail<3>());
     }
-    // effort: the torque of a revolute or cylindrical joint, the force of a prismatic one.
-    const int primary = joint.var_theta >= 0 ? joint.var_theta : joint.var_s;
-    *out++ = primary >= 0 ? data.effort[primary] : kNaN;
+    // effort: the torque of a revolute or cylindrical joint, the force of a prismatic one, the
+    // first variable's of a universal or spherical joint (effort_2, effort_3: the others').
+    *out++ = joint.nq() > 0 ? data.effort[joint.var_first] : kNaN;
     if (cylindrical_) *out++ = joint.type == JointType::Cylindrical ? data.effort[joint.var_s] : kNaN;
+    for (int k = 1; k <= extra_efforts_; ++k)
+      *out++ = joint.type != JointType::Cylindrical && k < joint.nq() ? data.effort[joint.var_first + k] : kNaN;
     // indeterminate: empty unless computeReactionFreedoms ran after the step's computeDynamics.
     *out++ = data.reaction_freedom_current && ji < data.reaction_freedom.size()
                  ? conventionCode(data.reaction_freedom[ji], cRo)

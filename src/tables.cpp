@@ -541,13 +541,13 @@ std::string columnUnit(Table t, const std::string& column, const Units& units)
   const std::string force = "mass*" + len + "/s^2", moment = "mass*" + len + "^2/s^2";
   switch (t) {
     case Table::Joints:
-      if (column == "q") return angle + " (var theta), " + len + " (var s)";
-      if (column == "qd") return "rad/s (var theta), " + len + "/s (var s)";
-      return "rad/s^2 (var theta), " + len + "/s^2 (var s)";
+      if (column == "q") return angle + " (angles: theta, theta1, theta2, rx, ry, rz), " + len + " (var s)";
+      if (column == "qd") return "rad/s (angles), " + len + "/s (var s)";
+      return "rad/s^2 (angles), " + len + "/s^2 (var s)";
     case Table::Points: return column[0] == 'v' ? len + "/s" : column[0] == 'a' ? len + "/s^2" : len;
     case Table::Links: return column[0] == 'w' ? "rad/s" : "rad/s^2";
     case Table::Reactions:
-      if (column == "effort") return moment + " (revolute, cylindrical), " + force + " (prismatic)";
+      if (column == "effort") return moment + " (revolute, cylindrical, universal, spherical), " + force + " (prismatic)";
       if (column == "indeterminate") return "";  // text: the components that are a convention
       return column[0] == 'f' || column == "effort_s" ? force : moment;
     case Table::Solver: return column == "residual" ? len : "";

@@ -24,6 +24,10 @@ template <typename S> struct LoopGroupTpl {
   std::vector<int> loops;
   std::vector<int> unknowns;  ///< variable indices, columns of the group's J_u
   std::vector<int> driven;    ///< variable indices, columns of the group's J_d
+  /// Positions in `unknowns` and in `driven` of the first of the three variables of each
+  /// spherical joint (consecutive there): they move as one rotation (loop_closure.hpp).
+  std::vector<int> unknown_rotations;
+  std::vector<int> driven_rotations;
   /// The group's length scale L (the largest of its loops'): rows are (translation / L, rotation)
   /// and prismatic columns are multiplied by L.
   S scale = S(1);
@@ -57,8 +61,9 @@ template <typename S> struct LoopGroupTpl {
 
   template <typename T> LoopGroupTpl<T> cast() const
   {
-    return {loops,       unknowns,     driven,       T(scale),         place_tree,   place_cut,
-            place_start, place_after,  statics_sign, loop_tree_joints, loop_tree_sign};
+    return {loops,       unknowns,    driven,       unknown_rotations, driven_rotations,
+            T(scale),    place_tree,  place_cut,    place_start,       place_after,
+            statics_sign, loop_tree_joints, loop_tree_sign};
   }
 };
 
@@ -118,8 +123,7 @@ std::vector<char> drivenVariables(const ModelTpl<S>& model, const std::vector<st
     if (joint_driven[static_cast<std::size_t>(j)])
       throwModelError(Entity::Driven, index, "joint '" + jt.name + "' is driven twice");
     joint_driven[static_cast<std::size_t>(j)] = 1;
-    for (int v : {jt.var_theta, jt.var_s})
-      if (v >= 0) driven[static_cast<std::size_t>(v)] = 1;
+    for (int v = jt.var_first; v < jt.varEnd(); ++v) driven[static_cast<std::size_t>(v)] = 1;
   }
   return driven;
 }
@@ -201,9 +205,17 @@ template <typename S> void buildGroups(const ModelTpl<S>& model, ActuationTpl<S>
       if (std::find(list.begin(), list.end(), v) == list.end()) list.push_back(v);
     }
   }
+  const auto rotations = [&](const std::vector<int>& vars, std::vector<int>& out) {
+    for (std::size_t i = 0; i < vars.size(); ++i) {
+      const Variable& v = model.variables[static_cast<std::size_t>(vars[i])];
+      if (v.kind == VariableKind::Rotation && v.index == 0) out.push_back(static_cast<int>(i));
+    }
+  };
   for (auto& g : a.groups) {
     std::sort(g.unknowns.begin(), g.unknowns.end());
     std::sort(g.driven.begin(), g.driven.end());
+    rotations(g.unknowns, g.unknown_rotations);
+    rotations(g.driven, g.driven_rotations);
     if (!(g.scale > S(0))) g.scale = S(1);
   }
 }
@@ -242,12 +254,11 @@ template <typename S> void buildPlacementLists(const ModelTpl<S>& model, Actuati
       for (auto& m : moves) m[ju] = m[static_cast<std::size_t>(p)];
     }
     const auto& jt = model.joints[ju];
-    for (int var : {jt.var_theta, jt.var_s})
-      if (var >= 0)
-        for (int gi : groups_of_variable[static_cast<std::size_t>(var)]) {
-          last[ju] = std::max(last[ju], gi);
-          moves[static_cast<std::size_t>(gi)][ju] = 1;
-        }
+    for (int var = jt.var_first; var < jt.varEnd(); ++var)
+      for (int gi : groups_of_variable[static_cast<std::size_t>(var)]) {
+        last[ju] = std::max(last[ju], gi);
+        moves[static_cast<std::size_t>(gi)][ju] = 1;
+      }
   };
   for (int tj : model.tree_order) inherit(tj);
   for (const auto& loop : model.loops) inherit(loop.cut_joint);

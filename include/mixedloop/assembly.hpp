@@ -96,11 +96,15 @@ template <typename S> std::vector<S> unknownScales(const ModelTpl<S>& model, con
   return scale;
 }
 
-/// The difference a - b of unknown v: angles modulo 2 pi, lengths over L.
+/// The difference a - b of unknown v: angles modulo 2 pi, lengths over L, rotation-vector
+/// components as they are (a closed spherical joint's rotation vector is the logarithm, of angle
+/// at most pi).
 template <typename S>
 S unknownDifference(const ModelTpl<S>& model, const std::vector<S>& scale, int v, S a, S b)
 {
-  if (model.variables[static_cast<std::size_t>(v)].kind == VariableKind::Theta) return wrapAngle(a - b);
+  const VariableKind kind = model.variables[static_cast<std::size_t>(v)].kind;
+  if (kind == VariableKind::Theta) return wrapAngle(a - b);
+  if (kind == VariableKind::Rotation) return a - b;
   return (a - b) / scale[static_cast<std::size_t>(v)];
 }
 
@@ -180,7 +184,7 @@ AssemblyResultTpl<S> findAssemblies(const ModelTpl<S>& model, const ActuationTpl
       for (int i = 0; i < nu; ++i) {
         const int v = task.unknown_variables[static_cast<std::size_t>(i)];
         const S h = S(detail::halton(k, bases[static_cast<std::size_t>(i)]));
-        x[v] = model.variables[static_cast<std::size_t>(v)].kind == VariableKind::Theta
+        x[v] = isAngle(model.variables[static_cast<std::size_t>(v)].kind)
                    ? -pi + S(2) * pi * h
                    : scale[static_cast<std::size_t>(v)] * (S(4) * h - S(2));
       }
@@ -221,9 +225,9 @@ AssemblyResultTpl<S> findAssemblies(const ModelTpl<S>& model, const ActuationTpl
   const S tol = S(options.same_tolerance);
   std::sort(out.poses.begin(), out.poses.end(), [&](const AssemblyPoseTpl<S>& a, const AssemblyPoseTpl<S>& b) {
     for (int v : task.unknown_variables) {
-      const S sa = model.variables[static_cast<std::size_t>(v)].kind == VariableKind::Theta
+      const S sa = isAngle(model.variables[static_cast<std::size_t>(v)].kind)
                        ? S(a.q[v]) : S(a.q[v]) / scale[static_cast<std::size_t>(v)];
-      const S sb = model.variables[static_cast<std::size_t>(v)].kind == VariableKind::Theta
+      const S sb = isAngle(model.variables[static_cast<std::size_t>(v)].kind)
                        ? S(b.q[v]) : S(b.q[v]) / scale[static_cast<std::size_t>(v)];
       if (std::abs(sa - sb) > tol) return sa < sb;
     }

@@ -70,11 +70,10 @@ void computeTreePointJacobian(const ModelTpl<S>& model, const DataTpl<S>& data, 
   const Vector3Tpl<S> x = data.oMi[static_cast<std::size_t>(link)] * position;
   forEachSupportingJoint(model, link, [&](int tj) {
     const auto& jt = model.joints[static_cast<std::size_t>(tj)];
-    for (int var : {jt.var_theta, jt.var_s})
-      if (var >= 0) {
-        const Vector6Tpl<S>& xi = data.axis[static_cast<std::size_t>(var)];
-        J.col(var) = xi.template head<3>() + xi.template tail<3>().cross(x);
-      }
+    for (int var = jt.var_first; var < jt.varEnd(); ++var) {
+      const Vector6Tpl<S>& xi = data.axis[static_cast<std::size_t>(var)];
+      J.col(var) = xi.template head<3>() + xi.template tail<3>().cross(x);
+    }
   });
 }
 
@@ -95,12 +94,11 @@ void computeTreeFrameJacobian(const ModelTpl<S>& model, const DataTpl<S>& data, 
                                                          : Matrix3Tpl<S>::Identity();
   forEachSupportingJoint(model, link, [&](int tj) {
     const auto& jt = model.joints[static_cast<std::size_t>(tj)];
-    for (int var : {jt.var_theta, jt.var_s})
-      if (var >= 0) {
-        const Vector6Tpl<S>& xi = data.axis[static_cast<std::size_t>(var)];
-        J.col(var).template head<3>() = rt * (xi.template head<3>() + xi.template tail<3>().cross(o));
-        J.col(var).template tail<3>() = rt * xi.template tail<3>();
-      }
+    for (int var = jt.var_first; var < jt.varEnd(); ++var) {
+      const Vector6Tpl<S>& xi = data.axis[static_cast<std::size_t>(var)];
+      J.col(var).template head<3>() = rt * (xi.template head<3>() + xi.template tail<3>().cross(o));
+      J.col(var).template tail<3>() = rt * xi.template tail<3>();
+    }
   });
 }
 

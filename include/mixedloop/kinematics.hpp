@@ -14,13 +14,23 @@
 
 namespace mixedloop {
 
-/// Motion(q) of a joint: Rz(theta) * Tz(s).
+/// Motion(q) of a joint (JointTpl): Rz(theta) Tz(s), Rz(theta1) R(axis2, theta2), or exp([r]x).
 template <typename S, typename VecQ>
 TransformTpl<S> jointMotion(const JointTpl<S>& j, const Eigen::MatrixBase<VecQ>& q)
 {
   TransformTpl<S> m = TransformTpl<S>::Identity();
-  if (j.var_theta >= 0) m = spatial::rotZ<S>(q[j.var_theta]);
-  if (j.var_s >= 0) m.translation().z() = q[j.var_s];
+  switch (j.type) {
+    case JointType::Universal:
+      m.linear() = spatial::rotZ<S>(q[j.var_first]).linear() *
+                   Eigen::AngleAxis<S>(S(q[j.var_first + 1]), j.axis2).toRotationMatrix();
+      break;
+    case JointType::Spherical:
+      m.linear() = spatial::expSO3<S>(Vector3Tpl<S>(q[j.var_first], q[j.var_first + 1], q[j.var_first + 2]));
+      break;
+    default:
+      if (j.var_theta >= 0) m = spatial::rotZ<S>(q[j.var_theta]);
+      if (j.var_s >= 0) m.translation().z() = q[j.var_s];
+  }
   return m;
 }
 
@@ -40,15 +50,56 @@ inline void composeInto(const TransformTpl<S>& a, const TransformTpl<S>& b, Tran
   O.row(3) << S(0), S(0), S(0), S(1);
 }
 
+/// f = f * R for a rotation R, written out (columns of f turned).
+template <typename S> inline void rotateFrame(TransformTpl<S>& f, const Matrix3Tpl<S>& r)
+{
+  const Matrix3Tpl<S> l = f.linear() * r;
+  f.linear() = l;
+}
+
+/// The rotation twist (p x w, w) of the axis w through p.
+template <typename S> inline void rotationAxis(const Vector3Tpl<S>& p, const Vector3Tpl<S>& w, Vector6Tpl<S>& xi)
+{
+  xi.template head<3>() = p.cross(w);
+  xi.template tail<3>() = w;
+}
+
+/// placeJoint for the joints of more than one axis: f = oMi[parent] * pre * Motion(q) and their
+/// variables' axes: a universal joint's first axis is pre's z, its second axis2 turned by the
+/// first rotation; a spherical joint's are the axes of the frame after its rotation.
+template <typename S, typename VecQ>
+inline void placeMultiAxisJoint(const JointTpl<S>& j, DataTpl<S>& data, const Eigen::MatrixBase<VecQ>& q,
+                                TransformTpl<S>& f)
+{
+  composeInto(data.oMi[static_cast<std::size_t>(j.parent)], j.pre, f);
+  const Vector3Tpl<S> o = f.translation();
+  auto* axis = &data.axis[static_cast<std::size_t>(j.var_first)];
+  if (j.type == JointType::Universal) {
+    rotationAxis<S>(o, f.linear().col(2), axis[0]);
+    rotateFrame<S>(f, spatial::rotZ<S>(q[j.var_first]).linear());
+    const Vector3Tpl<S> a2 = f.linear() * j.axis2;
+    rotationAxis<S>(o, a2, axis[1]);
+    rotateFrame<S>(f, Eigen::AngleAxis<S>(S(q[j.var_first + 1]), j.axis2).toRotationMatrix());
+    return;
+  }
+  rotateFrame<S>(f, spatial::expSO3<S>(Vector3Tpl<S>(q[j.var_first], q[j.var_first + 1], q[j.var_first + 2])));
+  for (int k = 0; k < 3; ++k) rotationAxis<S>(o, f.linear().col(k), axis[k]);
+}
+
 /// Places tree or cut joint `ji` from its parent's placement: data.oMj[ji] = oMi[parent] * pre *
 /// Motion(q), and the base-frame axes of its variables. Motion = Rz(theta) Tz(s) acts on the
 /// columns: it turns columns x, y and moves the origin along z. A pre of the form Rz Tz
-/// (JointShapeTpl::pre_z) folds into it, so that the product with pre is not formed.
+/// (JointShapeTpl::pre_z) folds into it, so that the product with pre is not formed. Universal
+/// and spherical joints: placeMultiAxisJoint.
 template <typename S, typename VecQ>
 inline void placeJoint(const ModelTpl<S>& model, DataTpl<S>& data, const Eigen::MatrixBase<VecQ>& q,
                        int ji)
 {
   const auto& j = model.joints[static_cast<std::size_t>(ji)];
+  if (j.type == JointType::Universal || j.type == JointType::Spherical) {
+    placeMultiAxisJoint(j, data, q, data.oMj[static_cast<std::size_t>(ji)]);
+    return;
+  }
   const auto& sh = j.shape;
   TransformTpl<S>& f = data.oMj[static_cast<std::size_t>(ji)];
   auto& F = f.matrix();
@@ -167,14 +218,36 @@ void updateVelocities(const ModelTpl<S>& model, DataTpl<S>& data, const Eigen::M
   for (int ji : model.tree_order) {
     const auto& j = model.joints[static_cast<std::size_t>(ji)];
     Vector6Tpl<S> vc = data.v[static_cast<std::size_t>(j.parent)];
-    for (int var : {j.var_theta, j.var_s})
-      if (var >= 0) vc += data.axis[static_cast<std::size_t>(var)] * qd[var];
+    for (int var = j.var_first; var < j.varEnd(); ++var) vc += data.axis[static_cast<std::size_t>(var)] * qd[var];
     data.v[static_cast<std::size_t>(j.child)] = vc;
   }
 }
 
+namespace detail {
+/// The velocity-product term of joint j's motion in its child's acceleration: the sum over its
+/// variables of [V_carrier, axis] qd, V_carrier the twist of the body that carries the axis (the
+/// parent, v_parent; for a universal joint's second axis also the first rotation, which adds
+/// [axis_1, axis_2] qd_1 qd_2). For a spherical joint the axes turn with the child, but the
+/// brackets among its own axes sum to [w, w] = 0.
+template <typename S, typename VecQd>
+inline Vector6Tpl<S> jointVelocityProduct(const JointTpl<S>& j, const DataTpl<S>& data,
+                                          const Vector6Tpl<S>& v_parent, const Eigen::MatrixBase<VecQd>& qd)
+{
+  Vector6Tpl<S> w = Vector6Tpl<S>::Zero();
+  for (int var = j.var_first; var < j.varEnd(); ++var) w += data.axis[static_cast<std::size_t>(var)] * qd[var];
+  Vector6Tpl<S> b = spatial::bracket<S>(v_parent, w);
+  if (j.type == JointType::Universal) {
+    const auto& a = data.axis[static_cast<std::size_t>(j.var_first)];
+    b += spatial::bracket<S>(a, data.axis[static_cast<std::size_t>(j.var_first + 1)]) *
+         (qd[j.var_first] * qd[j.var_first + 1]);
+  }
+  return b;
+}
+}  // namespace detail
+
 /// Reads qd, qdd, data.axis and data.v; fills data.a:
-/// A_child = A_parent + sum(axis * qdd + [V_parent, axis] * qd).
+/// A_child = A_parent + sum(axis * qdd) + the joint's velocity-product term
+/// (detail::jointVelocityProduct: sum([V_parent, axis] * qd) for a one-axis joint).
 template <typename S, typename VecQ, typename VecQdd>
 void updateAccelerations(const ModelTpl<S>& model, DataTpl<S>& data,
                          const Eigen::MatrixBase<VecQ>& qd, const Eigen::MatrixBase<VecQdd>& qdd)
@@ -187,11 +260,14 @@ void updateAccelerations(const ModelTpl<S>& model, DataTpl<S>& data,
     const auto& j = model.joints[static_cast<std::size_t>(ji)];
     const Vector6Tpl<S>& vp = data.v[static_cast<std::size_t>(j.parent)];
     Vector6Tpl<S> ac = data.a[static_cast<std::size_t>(j.parent)];
-    for (int var : {j.var_theta, j.var_s})
-      if (var >= 0) {
-        const auto& xi = data.axis[static_cast<std::size_t>(var)];
-        ac += xi * qdd[var] + spatial::bracket<S>(vp, xi) * qd[var];
-      }
+    if (j.var_count == 1) {  // the common case, without the sum of the rates
+      const int var = j.var_first;
+      const auto& xi = data.axis[static_cast<std::size_t>(var)];
+      ac += xi * qdd[var] + spatial::bracket<S>(vp, xi) * qd[var];
+    } else if (j.var_count > 1) {
+      for (int var = j.var_first; var < j.varEnd(); ++var) ac += data.axis[static_cast<std::size_t>(var)] * qdd[var];
+      ac += detail::jointVelocityProduct(j, data, vp, qd);
+    }
     data.a[static_cast<std::size_t>(j.child)] = ac;
   }
 }

@@ -9,7 +9,8 @@
 // thesis's B_j matrices (eq. 15, 22) as 6-vectors, and the columns of the loop Jacobian. The
 // residual is (translation, rotation vector) of E. Velocity: J_u qd_u = -J_d qd_d. Acceleration:
 // J_u qdd_u = -J_d qdd_d - b, with b = sum of +-[V_parent(j), xi_j] qd_j (the velocity-product
-// terms of the twice differentiated loop equation).
+// terms of the twice differentiated loop equation; detail::jointVelocityProduct for the joints of
+// several axes).
 
 #include <mixedloop/actuation.hpp>
 #include <mixedloop/fixed_size.hpp>
@@ -105,6 +106,39 @@ template <typename S> S toScaled(const ModelTpl<S>& model, int var, S scale, S x
 template <typename S> S fromScaled(const ModelTpl<S>& model, int var, S scale, S x)
 {
   return model.variables[static_cast<std::size_t>(var)].kind == VariableKind::S ? x * scale : x;
+}
+
+/// log(exp(r) exp(d)): the rotation vector r moved by the local increment d (about the axes of
+/// the frame after the rotation, as a spherical joint's Jacobian columns and rates are).
+template <typename S> Vector3Tpl<S> composeRotation(const Vector3Tpl<S>& r, const Vector3Tpl<S>& d)
+{
+  return spatial::logSO3<S>(spatial::expSO3<S>(r) * spatial::expSO3<S>(d));
+}
+
+/// The local increment d with exp(a) exp(d) = exp(b).
+template <typename S> Vector3Tpl<S> rotationDifference(const Vector3Tpl<S>& a, const Vector3Tpl<S>& b)
+{
+  return spatial::logSO3<S>(Matrix3Tpl<S>(spatial::expSO3<S>(a).transpose() * spatial::expSO3<S>(b)));
+}
+
+/// The rotation vector of the spherical joint whose first variable is `var`, from q.
+template <typename S, typename VecQ> Vector3Tpl<S> rotationOf(const Eigen::MatrixBase<VecQ>& q, int var)
+{
+  return Vector3Tpl<S>(q[var], q[var + 1], q[var + 2]);
+}
+
+/// Moves the group's spherical unknowns from `base` (per unknown) by alpha times the local
+/// increments in x, on the rotation group; the other unknowns are moved by the caller.
+template <typename S, typename VecQ, typename VecB>
+void stepRotations(const LoopGroupTpl<S>& mg, const GroupDataTpl<S>& g, const VecB& base, S alpha,
+                   Eigen::MatrixBase<VecQ>& q)
+{
+  for (int ui : mg.unknown_rotations) {
+    const Vector3Tpl<S> r = composeRotation<S>(base.template segment<3>(ui),
+                                               Vector3Tpl<S>(alpha * g.x.template segment<3>(ui)));
+    const int var = mg.unknowns[static_cast<std::size_t>(ui)];
+    for (int k = 0; k < 3; ++k) q[var + k] = r[k];
+  }
 }
 
 template <typename V> int indexIn(const V& v, int x)
@@ -325,6 +359,9 @@ S predictUnknowns(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, GroupData
     g.xd.coeffRef(static_cast<Eigen::Index>(di)) = toScaled(model, var, g.scale, d);
   }
   if (!moved) return S(0);
+  for (int di : mg.driven_rotations)  // a spherical joint's change is a local increment
+    g.xd.template segment<3>(di) = rotationDifference<S>(g.last_driven.template segment<3>(di),
+                                                         rotationOf<S>(q, mg.driven[static_cast<std::size_t>(di)]));
   g.rhs.setZero();
   subtractDrivenTerm(g);
   qrSolveInPlace(g.qr, g.rhs, g.x);
@@ -335,6 +372,7 @@ S predictUnknowns(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, GroupData
     const int var = mg.unknowns[ui];
     q[var] += fromScaled(model, var, g.scale, g.x.coeff(static_cast<Eigen::Index>(ui)));
   }
+  stepRotations(mg, g, g.last_unknown, S(1), q);
   return change;
 }
 
@@ -420,6 +458,7 @@ bool newtonIterate(const ModelTpl<S>& model, const ActuationTpl<S>& task, const 
         q[var] = g.base.coeff(static_cast<Eigen::Index>(ui)) +
                  fromScaled(model, var, g.scale, S(alpha * g.x.coeff(static_cast<Eigen::Index>(ui))));
       }
+      stepRotations(mg, g, g.base, alpha, q);
       const S trial = evaluateGroup(model, data, q, mg, g);
       decreased = trial <= (S(1) - S(1e-4) * alpha) * f || trial <= settings.tolerance;
       if (decreased) f = trial;
@@ -459,6 +498,11 @@ S correctionSize(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, const Grou
     const int var = mg.unknowns[ui];
     c = std::max(c, std::abs(toScaled(model, var, g.scale, S(q[var] - g.predicted.coeff(static_cast<Eigen::Index>(ui))))));
   }
+  for (int ui : mg.unknown_rotations)  // a spherical joint's change as one rotation
+    c = std::max(c, rotationDifference<S>(g.predicted.template segment<3>(ui),
+                                          rotationOf<S>(q, mg.unknowns[static_cast<std::size_t>(ui)]))
+                        .cwiseAbs()
+                        .maxCoeff());
   return c;
 }
 
@@ -614,7 +658,7 @@ S assembledScale(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, const Data
         const auto& j = model.joints[static_cast<std::size_t>(ji)];
         const TransformTpl<S> frame = data.oMi[static_cast<std::size_t>(j.parent)] * j.pre;
         Vector3Tpl<S> p = frame.translation();
-        if (j.type != JointType::Fixed) {
+        if (j.type != JointType::Fixed && j.type != JointType::Spherical) {  // a point: no axis
           const Vector3Tpl<S> z = frame.linear().col(2);
           p += z * z.dot(centroid - p);
         }
@@ -885,13 +929,15 @@ void solveLoopAcceleration(const ModelTpl<S>& model, const ActuationTpl<S>& task
       const auto& loop = model.loops[static_cast<std::size_t>(mg.loops[li])];
       const TransformTpl<S> k_T_0 = data.oMi[static_cast<std::size_t>(loop.child_link)].inverse();
       Vector6Tpl<S> b = Vector6Tpl<S>::Zero();
-      for (std::size_t vi = 0; vi < loop.variables.size(); ++vi) {
-        const int var = loop.variables[vi];
-        const auto& j = model.joints[static_cast<std::size_t>(model.variables[static_cast<std::size_t>(var)].joint)];
-        b += S(loop.variable_signs[vi]) *
-             spatial::bracket<S>(data.v[static_cast<std::size_t>(j.parent)],
-                                 data.axis[static_cast<std::size_t>(var)]) *
-             qd[var];
+      for (std::size_t ji = 0; ji < loop.joints.size(); ++ji) {
+        const auto& j = model.joints[static_cast<std::size_t>(loop.joints[ji])];
+        if (j.var_count == 1)
+          b += S(loop.signs[ji]) *
+               spatial::bracket<S>(data.v[static_cast<std::size_t>(j.parent)],
+                                   data.axis[static_cast<std::size_t>(j.var_first)]) *
+               qd[j.var_first];
+        else if (j.var_count > 1)
+          b += S(loop.signs[ji]) * detail::jointVelocityProduct(j, data, data.v[static_cast<std::size_t>(j.parent)], qd);
       }
       Vector6Tpl<S> bk = spatial::adjoint<S>(k_T_0, b);
       bk.template head<3>() /= g.scale;

@@ -19,9 +19,11 @@
 
 namespace mixedloop {
 
-enum class JointType { Revolute, Prismatic, Cylindrical, Fixed };
-/// The kind of one joint variable: an angle about local z or a distance along it.
-enum class VariableKind { Theta, S };
+enum class JointType { Revolute, Prismatic, Cylindrical, Fixed, Universal, Spherical };
+/// The kind of one joint variable: an angle about an axis of the joint (local z, or a universal
+/// joint's second axis), a distance along local z, or a component of a spherical joint's rotation
+/// vector (whose rate is a component of the relative angular velocity in the joint frame).
+enum class VariableKind { Theta, S, Rotation };
 
 inline const char* toString(JointType t)
 {
@@ -30,10 +32,25 @@ inline const char* toString(JointType t)
     case JointType::Prismatic: return "prismatic";
     case JointType::Cylindrical: return "cylindrical";
     case JointType::Fixed: return "fixed";
+    case JointType::Universal: return "universal";
+    case JointType::Spherical: return "spherical";
   }
   return "?";
 }
-inline const char* toString(VariableKind k) { return k == VariableKind::Theta ? "theta" : "s"; }
+inline const char* toString(VariableKind k)
+{
+  switch (k) {
+    case VariableKind::Theta: return "theta";
+    case VariableKind::S: return "s";
+    case VariableKind::Rotation: return "r";
+  }
+  return "?";
+}
+/// Whether values of this kind are angles (in units.angle in files): every kind but a distance.
+inline bool isAngle(VariableKind k) { return k != VariableKind::S; }
+/// Whether the joint's variables are components of a rotation vector, moved as one rotation (on
+/// the rotation group, never added component by component).
+inline bool hasRotationVector(JointType t) { return t == JointType::Spherical; }
 
 /// Mass properties of a link: `com` in the link frame, `inertia` about the centre of mass in the
 /// link frame.
@@ -62,7 +79,15 @@ template <typename S> struct LinkTpl {
   }
 };
 
-/// One joint: parent_T_child = pre * Motion(q) * post, Motion about / along local z.
+/// One joint: parent_T_child = pre * Motion(q) * post, with Motion, in the frame after pre (the
+/// joint frame, its z the first axis):
+/// - revolute, prismatic, cylindrical: Rz(theta) Tz(s);
+/// - universal: Rz(theta1) R(axis2, theta2), axis2 (unit) in the frame after the first rotation;
+/// - spherical: exp([r]x), r the rotation vector (rx, ry, rz); the rates are the angular velocity
+///   of the child relative to the parent in the frame after the motion (the child's joint frame),
+///   and its derivative;
+/// - fixed: the identity.
+/// The variables of a joint are consecutive in q, from var_first.
 template <typename S> struct JointTpl {
   std::string name;
   JointType type = JointType::Revolute;
@@ -70,8 +95,11 @@ template <typename S> struct JointTpl {
   int child = 0;   ///< child link index
   TransformTpl<S> pre = TransformTpl<S>::Identity();
   TransformTpl<S> post = TransformTpl<S>::Identity();
-  int var_theta = -1;  ///< index of the angle in q, or -1
-  int var_s = -1;      ///< index of the distance in q, or -1
+  int var_theta = -1;  ///< index of the angle in q of a one-axis joint (about z), or -1
+  int var_s = -1;      ///< index of the distance in q of a one-axis joint (along z), or -1
+  int var_first = -1;  ///< index in q of the joint's first variable (-1: none)
+  int var_count = 0;   ///< number of variables (0 fixed, 1, 2 cylindrical or universal, 3 spherical)
+  Vector3Tpl<S> axis2 = Vector3Tpl<S>::UnitX();  ///< a universal joint's second axis (unit)
   bool cut = false;    ///< not on the spanning tree: closes loop `loop`
   int loop = -1;
   JointShapeTpl<S> shape;  ///< set by ModelBuilderTpl::build from pre and post
@@ -79,7 +107,8 @@ template <typename S> struct JointTpl {
   /// each (LoopTpl::signs); the cut joint of a loop is in it with +1.
   std::vector<std::pair<int, int>> loops;
 
-  int nq() const { return (var_theta >= 0 ? 1 : 0) + (var_s >= 0 ? 1 : 0); }
+  int nq() const { return var_count; }
+  int varEnd() const { return var_first + var_count; }
 
   template <typename T> JointTpl<T> cast() const
   {
@@ -92,6 +121,9 @@ template <typename S> struct JointTpl {
     j.post = post.template cast<T>();
     j.var_theta = var_theta;
     j.var_s = var_s;
+    j.var_first = var_first;
+    j.var_count = var_count;
+    j.axis2 = axis2.template cast<T>();
     j.cut = cut;
     j.loop = loop;
     j.shape = JointShapeTpl<T>::of(j.pre, j.post);
@@ -100,11 +132,21 @@ template <typename S> struct JointTpl {
   }
 };
 
-/// One scalar joint variable (a cylindrical joint has two).
+/// One scalar joint variable (a cylindrical or universal joint has two, a spherical three).
 struct Variable {
   int joint = -1;
   VariableKind kind = VariableKind::Theta;
+  int index = 0;  ///< its place among the joint's variables
 };
+
+/// The variable's name within its joint, as the tables write it: theta, s (one-axis joints),
+/// theta1, theta2 (universal), rx, ry, rz (spherical).
+inline const char* variableName(JointType type, const Variable& v)
+{
+  if (type == JointType::Universal) return v.index == 0 ? "theta1" : "theta2";
+  if (type == JointType::Spherical) return v.index == 0 ? "rx" : v.index == 1 ? "ry" : "rz";
+  return toString(v.kind);
+}
 
 /// One closed loop, closed by cut joint `cut_joint` from link `parent_link` to link `child_link`:
 /// the loop equation is k_T_0 * 0_T_p * pre_c * Motion_c(q_c) * post_c = I, with k the child and

@@ -47,9 +47,12 @@ template <typename S> class ModelBuilderTpl {
     return static_cast<int>(model_.links.size()) - 1;
   }
 
-  /// Adds a joint between two links added before; returns its index.
+  /// Adds a joint between two links added before; returns its index. `axis2` is a universal
+  /// joint's second axis in the frame of pre (whose z is the first axis; secondAxisInJointFrame
+  /// gives it from the origin / axis form), unused by the other types.
   int addJoint(const std::string& name, JointType type, const std::string& parent,
-               const std::string& child, const TransformTpl<S>& pre, const TransformTpl<S>& post)
+               const std::string& child, const TransformTpl<S>& pre, const TransformTpl<S>& post,
+               const Vector3Tpl<S>& axis2 = Vector3Tpl<S>::UnitX())
   {
     const int index = static_cast<int>(model_.joints.size());
     if (name.empty()) detail::throwModelError(Entity::Joint, index, "joint name is empty");
@@ -70,6 +73,7 @@ template <typename S> class ModelBuilderTpl {
       detail::throwModelError(Entity::Joint, index,
                               "joint '" + name + "': placement is not finite");
     JointTpl<S> j;
+    if (type == JointType::Universal) j.axis2 = checkedSecondAxis(name, index, axis2);
     j.name = name;
     j.type = type;
     j.parent = p;
@@ -100,6 +104,20 @@ template <typename S> class ModelBuilderTpl {
 
  private:
   ModelTpl<S> model_;
+
+  /// A universal joint's second axis, unit; throws unless finite, non-zero and at least 1e-6 rad
+  /// away from the first (z): parallel axes are not a universal joint.
+  static Vector3Tpl<S> checkedSecondAxis(const std::string& name, int index, const Vector3Tpl<S>& axis2)
+  {
+    const S n = axis2.norm();
+    if (!(n > S(0)) || !std::isfinite(n))
+      detail::throwModelError(Entity::Joint, index, "joint '" + name + "': axis2 must be a non-zero finite vector");
+    const Vector3Tpl<S> a = axis2 / n;
+    if (!(Vector3Tpl<S>::UnitZ().cross(a).norm() >= S(1e-6)))
+      detail::throwModelError(Entity::Joint, index,
+                              "joint '" + name + "': universal joint with parallel axes (axis2 must not be parallel to axis)");
+    return a;
+  }
 
   static void checkInertia(const std::string& name, int index, const InertiaTpl<S>& in)
   {

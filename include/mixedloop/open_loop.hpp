@@ -113,7 +113,7 @@ OpenLoopEquivalentTpl<S> makeOpenLoopEquivalent(const ModelTpl<S>& model, const 
     }
     eq.joint_in[static_cast<std::size_t>(ji)] =
         builder.addJoint(j.name, j.type, model.links[static_cast<std::size_t>(j.parent)].name,
-                         model.links[static_cast<std::size_t>(j.child)].name, j.pre, j.post);
+                         model.links[static_cast<std::size_t>(j.child)].name, j.pre, j.post, j.axis2);
     eq.joint_of.push_back(ji);
     if (j.type != JointType::Fixed) driven.push_back(j.name);
   }
@@ -123,7 +123,7 @@ OpenLoopEquivalentTpl<S> makeOpenLoopEquivalent(const ModelTpl<S>& model, const 
   for (int v = 0; v < eq.model.nv(); ++v) {
     const Variable& var = eq.model.variables[static_cast<std::size_t>(v)];
     const auto& mj = model.joints[static_cast<std::size_t>(eq.joint_of[static_cast<std::size_t>(var.joint)])];
-    const int original = var.kind == VariableKind::Theta ? mj.var_theta : mj.var_s;
+    const int original = mj.var_first + var.index;
     eq.variable_of.push_back(original);
     eq.variable_in[static_cast<std::size_t>(original)] = v;
   }

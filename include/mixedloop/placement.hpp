@@ -44,6 +44,19 @@ std::pair<TransformTpl<S>, TransformTpl<S>> originAxisPlacement(
   return {origin * r, r.inverse() * child_origin.inverse()};
 }
 
+/// A universal joint's second axis, given like the first in the joint's origin frame (after the
+/// first rotation), in the frame of the pre that originAxisPlacement gives for `axis` (whose z is
+/// the first axis): R(axis)^T axis2. ModelBuilderTpl::addJoint takes it in that frame and checks
+/// that the axes are not parallel. Throws std::invalid_argument for a zero or non-finite axis.
+template <typename S>
+Vector3Tpl<S> secondAxisInJointFrame(const Vector3Tpl<S>& axis, const Vector3Tpl<S>& axis2)
+{
+  const S n = axis.norm();
+  if (!(n > S(0)) || !std::isfinite(n))
+    throw std::invalid_argument("axis must be a non-zero finite vector");
+  return spatial::rotationZTo<S>(axis / n).transpose() * axis2;
+}
+
 /// Transform from a translation and roll-pitch-yaw angles (radians).
 template <typename S> TransformTpl<S> xyzRpy(const Vector3Tpl<S>& xyz, const Vector3Tpl<S>& rpy)
 {

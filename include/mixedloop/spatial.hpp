@@ -118,6 +118,25 @@ template <typename S> Vector6Tpl<S> bracket(const Vector6Tpl<S>& x, const Vector
   return out;
 }
 
+/// Rotation matrix exp([r]x) of a rotation vector r (Rodrigues' formula, with the series of its
+/// coefficients near r = 0).
+template <typename S> Matrix3Tpl<S> expSO3(const Vector3Tpl<S>& r)
+{
+  const S t2 = r.squaredNorm();
+  S a, b;  // sin(t) / t and (1 - cos(t)) / t^2
+  if (t2 < S(1e-8)) {
+    a = S(1) - t2 / S(6);
+    b = S(0.5) - t2 / S(24);
+  } else {
+    const S t = std::sqrt(t2);
+    const S h = std::sin(t / S(2));
+    a = std::sin(t) / t;
+    b = S(2) * h * h / t2;
+  }
+  const Matrix3Tpl<S> k = skew(r);
+  return Matrix3Tpl<S>::Identity() + a * k + b * (k * k);
+}
+
 /// Rotation vector (axis times angle in [0, pi]) of a rotation matrix. Unlike vee((R - R^T) / 2),
 /// it does not vanish at a half turn.
 template <typename S> Vector3Tpl<S> logSO3(const Matrix3Tpl<S>& r)

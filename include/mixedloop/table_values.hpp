@@ -97,7 +97,7 @@ class TableValues {
   void fillLinks(const Data& data, double* out) const;
   void fillReactions(const Data& data, double* out) const;
   void fillSolver(const Data& data, const DynamicsReport& dynamics, double* out) const;
-  /// "of joint 'j2'" (".theta" / ".s" after a cylindrical joint's name), "of point 'P'", "of loop
+  /// "of joint 'j2'" (".theta", ".s", ".rx", ... after the name of a joint of several variables), "of point 'P'", "of loop
   /// 'j4'" ("" for the solver row of a model without loops).
   std::string rowName(Table t, int row, const std::string& column) const;
 
@@ -105,7 +105,8 @@ class TableValues {
   const std::vector<Point>& points_;
   OutputFrame frame_;
   double angle_factor_;  ///< from radians to units.angle
-  bool cylindrical_ = false;
+  bool cylindrical_ = false;  ///< the reactions table has effort_s
+  int extra_efforts_ = 0;     ///< effort_2 (universal, spherical), effort_3 (spherical)
   std::array<TableLayout, kTableCount> layouts_;
 };
 

@@ -91,21 +91,38 @@ template <typename S> std::vector<int> pathFromGround(const ModelTpl<S>& m, int 
   return path;
 }
 
-/// One variable per angle and per distance of every joint, in joint order.
+/// The variables of every joint, in joint order, each joint's consecutive: an angle and / or a
+/// distance of a one-axis joint, two angles of a universal joint, a rotation vector's three
+/// components of a spherical joint.
 template <typename S> void buildVariables(ModelTpl<S>& m)
 {
   m.variables.clear();
   for (int j = 0; j < m.njoints(); ++j) {
     auto& jt = m.joints[static_cast<std::size_t>(j)];
     jt.var_theta = jt.var_s = -1;
-    if (jt.type == JointType::Revolute || jt.type == JointType::Cylindrical) {
-      jt.var_theta = m.nv();
-      m.variables.push_back(Variable{j, VariableKind::Theta});
+    jt.var_first = m.nv();
+    const auto add = [&](VariableKind kind) {
+      m.variables.push_back(Variable{j, kind, m.nv() - jt.var_first});
+      return m.nv() - 1;
+    };
+    switch (jt.type) {
+      case JointType::Revolute: jt.var_theta = add(VariableKind::Theta); break;
+      case JointType::Prismatic: jt.var_s = add(VariableKind::S); break;
+      case JointType::Cylindrical:
+        jt.var_theta = add(VariableKind::Theta);
+        jt.var_s = add(VariableKind::S);
+        break;
+      case JointType::Universal:
+        add(VariableKind::Theta);
+        add(VariableKind::Theta);
+        break;
+      case JointType::Spherical:
+        for (int k = 0; k < 3; ++k) add(VariableKind::Rotation);
+        break;
+      case JointType::Fixed: break;
     }
-    if (jt.type == JointType::Prismatic || jt.type == JointType::Cylindrical) {
-      jt.var_s = m.nv();
-      m.variables.push_back(Variable{j, VariableKind::S});
-    }
+    jt.var_count = m.nv() - jt.var_first;
+    if (jt.var_count == 0) jt.var_first = -1;
   }
 }
 
@@ -171,11 +188,10 @@ template <typename S> void buildLoops(ModelTpl<S>& m)
     loop.signs.push_back(+1);
     for (std::size_t i = 0; i < loop.joints.size(); ++i) {
       const auto& jt = m.joints[static_cast<std::size_t>(loop.joints[i])];
-      for (int v : {jt.var_theta, jt.var_s})
-        if (v >= 0) {
-          loop.variables.push_back(v);
-          loop.variable_signs.push_back(loop.signs[i]);
-        }
+      for (int v = jt.var_first; v < jt.varEnd(); ++v) {
+        loop.variables.push_back(v);
+        loop.variable_signs.push_back(loop.signs[i]);
+      }
     }
     // Both paths (their common part once), in tree order.
     loop.placed_tree_joints = pp;

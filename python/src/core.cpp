@@ -27,6 +27,7 @@
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
+#include <algorithm>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -96,22 +97,20 @@ int jointIndex(const Model& model, const std::string& name)
 std::string variableName(const Model& model, int v)
 {
   const Variable& var = model.variables[static_cast<std::size_t>(v)];
-  return model.joints[static_cast<std::size_t>(var.joint)].name + "." + toString(var.kind);
+  const auto& j = model.joints[static_cast<std::size_t>(var.joint)];
+  return j.name + "." + mixedloop::variableName(j.type, var);
 }
 
 int variableIndex(const Model& model, const std::string& joint, const std::string& kind)
 {
   const int j = jointIndex(model, joint);
   const auto& jt = model.joints[static_cast<std::size_t>(j)];
-  int v = -1;
-  if (kind == "theta")
-    v = jt.var_theta;
-  else if (kind == "s")
-    v = jt.var_s;
-  else
-    throw nb::value_error(("variable kind '" + kind + "': expected 'theta' or 's'").c_str());
-  if (v < 0) throw nb::key_error(("joint '" + joint + "' has no variable '" + kind + "'").c_str());
-  return v;
+  static const char* const names[] = {"theta", "s", "theta1", "theta2", "rx", "ry", "rz"};
+  if (std::find(std::begin(names), std::end(names), kind) == std::end(names))
+    throw nb::value_error(("variable '" + kind + "': expected theta, s, theta1, theta2, rx, ry or rz").c_str());
+  for (int v = jt.var_first; v < jt.varEnd(); ++v)
+    if (kind == mixedloop::variableName(jt.type, model.variables[static_cast<std::size_t>(v)])) return v;
+  throw nb::key_error(("joint '" + joint + "' has no variable '" + kind + "'").c_str());
 }
 
 int variableIndexOf(const Model& model, const std::string& name)
@@ -123,8 +122,8 @@ int variableIndexOf(const Model& model, const std::string& name)
     const auto& jt = model.joints[static_cast<std::size_t>(j)];
     if (jt.nq() != 1)
       throw nb::key_error(("joint '" + name + "' has " + std::to_string(jt.nq()) +
-                           " variables: name one as 'joint.theta' or 'joint.s'").c_str());
-    return jt.var_theta >= 0 ? jt.var_theta : jt.var_s;
+                           " variables: name one as 'joint.theta', 'joint.s', 'joint.theta1', 'joint.rx', ...").c_str());
+    return jt.var_first;
   }
   return variableIndex(model, name.substr(0, dot), name.substr(dot + 1));
 }
@@ -142,6 +141,8 @@ nb::dict jointInfo(const Model& model, int j)
   d["loop"] = jt.loop;
   d["var_theta"] = jt.var_theta;
   d["var_s"] = jt.var_s;
+  d["var_first"] = jt.var_first;
+  d["var_count"] = jt.var_count;
   return d;
 }
 
@@ -232,10 +233,15 @@ NB_MODULE(_core, m)
       .value("REVOLUTE", JointType::Revolute)
       .value("PRISMATIC", JointType::Prismatic)
       .value("CYLINDRICAL", JointType::Cylindrical)
-      .value("FIXED", JointType::Fixed);
-  nb::enum_<VariableKind>(m, "VariableKind", "A joint variable: an angle about local z or a distance along it.")
+      .value("FIXED", JointType::Fixed)
+      .value("UNIVERSAL", JointType::Universal)
+      .value("SPHERICAL", JointType::Spherical);
+  nb::enum_<VariableKind>(m, "VariableKind",
+                          "A joint variable: an angle about an axis of the joint, a distance along local z, or a "
+                          "component of a spherical joint's rotation vector.")
       .value("THETA", VariableKind::Theta)
-      .value("S", VariableKind::S);
+      .value("S", VariableKind::S)
+      .value("ROTATION", VariableKind::Rotation);
   nb::enum_<SolveStatus>(m, "SolveStatus", "How a loop closure ended.")
       .value("OK", SolveStatus::Ok, "every loop closed")
       .value("NO_CONVERGENCE", SolveStatus::NoConvergence, "a loop did not close within the iteration limit")

@@ -26,6 +26,7 @@ inline void eigenAssertFailed(const char* what)
 
 #include "support/common.hpp"
 #include "support/compare.hpp"
+#include "support/dynamics_models.hpp"
 #include "support/mechanisms.hpp"
 
 #include <vector>
@@ -128,6 +129,19 @@ TEST_CASE("no allocation in the per-step loop after a warm-up step", "[analysis]
     VectorX q = estimateFrom<double>(m, mech.task, w.variables(), ref, 0.02), qd = VectorX::Zero(m.nv()), qdd = qd;
     const std::vector<DrivenMotion> motion{{var(m, "O2"), w.t2_ref, 0.01, 1.3, 0.7}};
     const AllocationCount n = countSteps(m, mech.task, data, motion, q, qd, qdd, 1, 60, status);
+    INFO("Eigen: " << (n.eigen_what ? n.eigen_what : "-"));
+    CHECK(n.news == 0);
+    CHECK(n.eigen == 0);
+  }
+  SECTION("RSUR four-bar (spherical and universal joints)")
+  {
+    namespace dyn = mixedloop::test::dyn;
+    dyn::Robot r = dyn::rsurRobot(false);
+    r.build();
+    dyn::Run run = dyn::rsurRun(r);
+    Data data(r.model, r.task);
+    VectorX q = run.q_start, qd = VectorX::Zero(r.model.nv()), qdd = qd;
+    const AllocationCount n = countSteps(r.model, r.task, data, run.driven, q, qd, qdd, 1, run.steps, status);
     INFO("Eigen: " << (n.eigen_what ? n.eigen_what : "-"));
     CHECK(n.news == 0);
     CHECK(n.eigen == 0);

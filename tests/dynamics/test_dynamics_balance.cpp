@@ -8,7 +8,9 @@
 // - power: sum(effort * qd) + the power of the loads against the rate of change of kinetic plus
 //   potential energy, taken by a five-point central difference of the energy along the motion
 //   (the loops closed again at t +- h, t +- 2h).
-// Passive joints' efforts are zero to rounding; staticIndeterminacy names fz, mx, my for planar
+// The RSUR four-bar (spherical and universal joints, cut two ways) is among them.
+// Passive joints' efforts are zero to rounding (a passive spherical joint's whole moment about its
+// origin); staticIndeterminacy names fz, mx, my for planar
 // loops in z = const and nothing for the statically determinate spatial loop.
 
 #include "catch.hpp"
@@ -83,6 +85,14 @@ std::vector<Example> examples()
     e.determinate = true;
     out.push_back(std::move(e));
   }
+  for (bool cut_at_universal : {false, true}) {
+    Example e{cut_at_universal ? "RSUR four-bar cut at its universal joint" : "RSUR four-bar (spherical, universal joints)",
+              rsurRobot(cut_at_universal), {}};
+    e.robot.build();
+    e.run = rsurRun(e.robot);
+    e.determinate = true;
+    out.push_back(std::move(e));
+  }
   return out;
 }
 
@@ -134,13 +144,20 @@ TEST_CASE("Power balance and per-link wrench balance on every step of every exam
       CHECK(worst / scale < 1e-9);
       worst_links = std::max(worst_links, worst / scale);
 
-      // Passive joints carry no effort along their axes.
+      // Passive joints carry no effort along their axes; a passive spherical joint no moment
+      // about its origin at all.
       double big = 0;
       for (const Vector6& w : data.reaction) big = std::max(big, w.norm());
       for (int v : task.unknown_variables) {
         CHECK(std::abs(data.effort[v]) < 1e-12 * big);
         worst_passive = std::max(worst_passive, std::abs(data.effort[v]) / big);
       }
+      for (int j = 0; j < m.njoints(); ++j)
+        if (m.joints[static_cast<std::size_t>(j)].type == JointType::Spherical) {
+          const Vector3 moment = data.reaction[static_cast<std::size_t>(j)].tail<3>();
+          CHECK(moment.norm() < 1e-12 * big);
+          worst_passive = std::max(worst_passive, moment.norm() / big);
+        }
 
       // Power against a five-point central difference of the energy along the motion.
       double p_in = 0, p_scale = 0;

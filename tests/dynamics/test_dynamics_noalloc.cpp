@@ -132,6 +132,12 @@ TEST_CASE("computeDynamics allocates nothing per step")
     cases.push_back(std::move(c));
   }
   {
+    Case c{"RSUR four-bar (spherical and universal joints)", rsurRobot(false), {}};
+    c.robot.build();
+    c.run = rsurRun(c.robot);
+    cases.push_back(std::move(c));
+  }
+  {
     Case c{"6-joint open arm", spatialArm(), {}};
     c.robot.build();
     c.run.steps = 4;

@@ -252,8 +252,18 @@ TEST_CASE("errors name the file and the key path")
            "child": "coupler", "axis": [0, 0, 0]})");
        }, "test.json: joints[1].axis: axis is zero"},
       {"no placement", [](json& j) { j["joints"][1].erase("dh"); }, "test.json: joints[1]: missing placement"},
-      {"unknown joint type", [](json& j) { j["joints"][1]["type"] = "spherical"; },
-       "test.json: joints[1].type: unknown joint type 'spherical'"},
+      {"unknown joint type", [](json& j) { j["joints"][1]["type"] = "ball"; },
+       "test.json: joints[1].type: unknown joint type 'ball'"},
+      {"spherical joint by DH", [](json& j) { j["joints"][1]["type"] = "spherical"; },
+       "test.json: joints[1].dh: a spherical joint is given by \"origin\""},
+      {"universal joint without axis2", [](json& j) {
+         j["joints"][1] = {{"name", "j2"}, {"type", "universal"}, {"parent", "crank"}, {"child", "coupler"},
+                           {"origin", {{"xyz", {1, 0, 0}}}}, {"axis", {0, 0, 1}}};
+       }, "test.json: joints[1]: a universal joint needs \"axis2\""},
+      {"axis2 on a revolute joint", [](json& j) {
+         j["joints"][1] = {{"name", "j2"}, {"type", "revolute"}, {"parent", "crank"}, {"child", "coupler"},
+                           {"origin", {{"xyz", {1, 0, 0}}}}, {"axis", {0, 0, 1}}, {"axis2", {1, 0, 0}}};
+       }, "test.json: joints[1].axis2: only a universal joint has a second axis"},
       {"unknown parent", [](json& j) { j["joints"][1]["parent"] = "crank2"; },
        "test.json: joints[1]: joint 'j2': unknown parent link 'crank2'"},
       {"duplicate joint", [](json& j) { j["joints"][4]["name"] = "j1"; },

@@ -32,6 +32,7 @@ struct JointSpec {
   double a = 0, alpha = 0, theta = 0, s = 0;  // DH: A = Rz(theta) Tz(s) Tx(a) Rx(alpha), plus the variable
   Vector3 xyz = Vector3::Zero(), rpy = Vector3::Zero(), axis = Vector3::UnitZ();  // origin / axis
   Vector3 child_xyz = Vector3::Zero(), child_rpy = Vector3::Zero();             // child_origin
+  Vector3 axis2 = Vector3::UnitX();  // a universal joint's second axis (after the first rotation)
 
   /// Origin of the joint frame fixed in the parent, in the parent's frame: where DESIGN.md puts
   /// the reference point of the reaction's moment (DH: Rz(theta) Tz(s) moves it to (0, 0, s);
@@ -102,7 +103,8 @@ struct Robot {
   }
   void originAxis(const std::string& name, JointType type, const std::string& parent,
                   const std::string& child, const Vector3& xyz, const Vector3& rpy, const Vector3& axis,
-                  const Vector3& child_xyz = Vector3::Zero(), const Vector3& child_rpy = Vector3::Zero())
+                  const Vector3& child_xyz = Vector3::Zero(), const Vector3& child_rpy = Vector3::Zero(),
+                  const Vector3& axis2 = Vector3::UnitX())
   {
     JointSpec j;
     j.name = name;
@@ -115,8 +117,9 @@ struct Robot {
     j.axis = axis;
     j.child_xyz = child_xyz;
     j.child_rpy = child_rpy;
+    j.axis2 = axis2;
     const auto pl = originAxisPlacement(xyzRpy(xyz, rpy), axis, xyzRpy(child_xyz, child_rpy));
-    builder.addJoint(name, type, parent, child, pl.first, pl.second);
+    builder.addJoint(name, type, parent, child, pl.first, pl.second, secondAxisInJointFrame(axis, axis2));
     joints.push_back(j);
   }
   void build()
@@ -456,6 +459,71 @@ inline Run spatialRcccRun(const Robot& r)
   Run run;
   run.steps = 8;
   run.driven.push_back({r.var("R1"), 0.0, 0.04, 1.3, 1.1});
+  run.q_start = VectorX::Zero(r.model.nv());
+  return run;
+}
+
+/// An RSUR spatial four-bar: crank A0-A on a revolute joint about ground z through A0 = 0
+/// (driven), a coupler A-B with a spherical joint at A and a universal joint at B (first axis
+/// fixed in the coupler, across it; second in the rocker), a rocker B-B0 on a revolute joint about
+/// ground x through B0. Its input-output equation is the RSSR's, |B - A| = b (RsurGeometry), the
+/// universal joint taking away the coupler's spin about AB. Built closed at q = 0 in the design
+/// pose (crank angle 0, rocker angle phi0). Cut at the rocker's revolute joint, or at the
+/// universal joint (then the rocker hangs from the ground in the tree).
+struct RsurGeometry {
+  double a = 0.3, c = 0.6;
+  Vector3 b0 = Vector3(0.1, 1.0, 0.5);
+  double phi0 = -100 * kDeg;
+  /// The rocker pin at rocker angle phi: B = B0 + c (0, cos phi, sin phi).
+  Vector3 rockerPin(double phi) const { return b0 + c * Vector3(0, std::cos(phi), std::sin(phi)); }
+  Vector3 crankPin(double theta) const { return a * Vector3(std::cos(theta), std::sin(theta), 0); }
+  double coupler() const { return (rockerPin(phi0) - crankPin(0)).norm(); }
+  /// The coupler's orientation in the design pose: x along A-B.
+  Matrix3 couplerRotation() const
+  {
+    const Vector3 ab = (rockerPin(phi0) - crankPin(0)).normalized();
+    return Eigen::Quaterniond::FromTwoVectors(Vector3::UnitX(), ab).toRotationMatrix();
+  }
+};
+
+inline Robot rsurRobot(bool cut_at_universal)
+{
+  const RsurGeometry g;
+  const double b = g.coupler();
+  const Matrix3 rc = g.couplerRotation();
+  const Vector3 ypr = rc.eulerAngles(2, 1, 0);  // rc = Rz(yaw) Ry(pitch) Rx(roll)
+  const Vector3 rpy_c(ypr[2], ypr[1], ypr[0]);
+  const Vector3 pin_b = g.rockerPin(g.phi0);
+  const Vector3 p_r = rc.transpose() * (g.b0 - pin_b);  // B0 in the rocker's frame (at B)
+  const Vector3 u_r = rc.transpose() * Vector3::UnitX();  // the rocker's axis in its frame
+  Robot r;
+  r.link("crank", inertia(0.8, Vector3(0.15, 0.02, 0.01), 0.002, 0.01, 0.011, 0.0003, -0.0002, 0.0001));
+  r.link("coupler", inertia(1.5, Vector3(0.45, 0.03, -0.02), 0.004, 0.09, 0.092, 0.001, 0.0005, -0.0004));
+  r.link("rocker", inertia(1.1, Vector3(0.01, 0.2, -0.05), 0.03, 0.01, 0.031, -0.0006, 0.0002, 0.0009));
+  const Vector3 zero = Vector3::Zero();
+  r.originAxis("j1", JointType::Revolute, "ground", "crank", zero, zero, Vector3::UnitZ());
+  r.originAxis("j2", JointType::Spherical, "crank", "coupler", Vector3(g.a, 0, 0), rpy_c, Vector3::UnitZ());
+  if (cut_at_universal) {
+    r.originAxis("j4", JointType::Revolute, "ground", "rocker", g.b0, rpy_c, u_r, p_r, zero);
+    r.originAxis("j3", JointType::Universal, "coupler", "rocker", Vector3(b, 0, 0), zero, Vector3::UnitY(), zero,
+                 zero, Vector3::UnitZ());
+  } else {
+    r.originAxis("j3", JointType::Universal, "coupler", "rocker", Vector3(b, 0, 0), zero, Vector3::UnitY(), zero,
+                 zero, Vector3::UnitZ());
+    r.originAxis("j4", JointType::Revolute, "rocker", "ground", p_r, zero, u_r, g.b0, rpy_c);
+  }
+  r.driven = {"j1"};
+  r.builder.setGravity(Vector3(0.0, 0.0, -9.81));
+  r.load("coupler", Vector3(0.5, 0.02, 0.01), Vector3(1.0, -2.0, 3.0), Vector3(0.2, 0.1, -0.3));
+  return r;
+}
+
+/// A full turn of the crank in 24 steps of 15 degrees from the design pose.
+inline Run rsurRun(const Robot& r)
+{
+  Run run;
+  run.steps = 25;
+  run.driven.push_back({r.var("j1"), 0.0, 15 * kDeg, 1.3, 1.1});
   run.q_start = VectorX::Zero(r.model.nv());
   return run;
 }
