@@ -4,13 +4,18 @@
 //
 // Order of work, so that each defect gets the clearest message:
 //   0. the file: a regular file within the input size limit (input_file.hpp).
-//   1. tinyxml2 parse: well-formedness, with the line number; the nesting depth.
+//   1. tinyxml2 parse: well-formedness, with the line number; the nesting depth; every element
+//      that looks like a loop closure or a coupling in a form not read is refused, with its line
+//      (checkClosureForms), so that such a robot is never read as an open tree.
 //   2. XML pass over <link> and <joint>: printable names, supported types, a link that is the
 //      child of two <joint>s (urdfdom silently keeps one of them and corrupts the tree), a cycle
 //      of parent links, and inertials whose numbers are not numbers. urdfdom gets only what it
 //      handles cleanly: it leaks the links of a cycle (shared pointers that hold each other).
 //   3. urdfdom parse with console_bridge captured: every error it logs is fatal, even where it
-//      carries on (a <mass/> without value drops the whole inertial).
+//      carries on (a <mass/> without value drops the whole inertial). It parses the document
+//      printed back without what the analysis does not use (visuals, collisions, materials) and
+//      with a missing <limit> effort or velocity filled in (relaxForUrdfdom), each defect of
+//      these a warning (warnings.hpp) with its line in the file as written.
 //   4. Links in file order, tree joints parents before children, then the loop elements, so that
 //      the loop elements become the cut joints of the builder.
 
@@ -18,6 +23,7 @@
 #include <mixedloop/io.hpp>
 
 #include "input_file.hpp"
+#include "warnings.hpp"
 
 #include <console_bridge/console.h>
 #include <tinyxml2.h>
@@ -44,6 +50,18 @@ namespace {
 [[noreturn]] void fail(const std::string& file, const std::string& what)
 {
   throw InputError(file + ": " + detail::printableName(what));
+}
+
+/// "FILE: line N: what", for an element of the document.
+[[noreturn]] void failAt(const std::string& file, const tinyxml2::XMLElement* e, const std::string& what)
+{
+  fail(file, "line " + std::to_string(e->GetLineNum()) + ": " + what);
+}
+
+/// A warning "FILE: line N: what" to the caller's WarningCollector (warnings.hpp).
+void warnAt(const std::string& file, const tinyxml2::XMLElement* e, const std::string& what)
+{
+  detail::warn(file + ": " + detail::printableName("line " + std::to_string(e->GetLineNum()) + ": " + what));
 }
 
 /// What urdfdom logged during one parse.
@@ -205,9 +223,10 @@ LoopElement readLoopHead(const std::string& file, const tinyxml2::XMLElement* e)
     fail(file, kind + " (line " + std::to_string(e->GetLineNum()) + "): missing attribute 'name'");
   l.what = kind + " '" + l.name + "'";
   const char* type = e->Attribute("type");
-  if (!type) fail(file, l.what + ": missing attribute 'type' (" + kSupportedTypes + ")");
+  if (!type) failAt(file, e, l.what + ": missing attribute 'type' (" + kSupportedTypes + ")");
   if (!parseJointType(type, l.type))
-    fail(file, l.what + ": unsupported type '" + type + "' (" + kSupportedTypes + ")");
+    failAt(file, e, l.what + ": unsupported type '" + type + "' (" + kSupportedTypes +
+                        "): loop closures of this type are not read yet");
   if (const tinyxml2::XMLElement* a = e->FirstChildElement("axis")) {
     const char* xyz = a->Attribute("xyz");
     if (!xyz) fail(file, l.what + ": <axis> without attribute 'xyz'");
@@ -440,6 +459,189 @@ void checkParentCycles(const std::string& file, const std::vector<std::string>& 
   fail(file, cycle + tail);
 }
 
+// ---- Closures and couplings in forms the reader does not read (README "What the URDF reader
+// reads, skips and refuses"). A robot whose loop is written in such a form would otherwise be
+// read as the open tree of its <joint>s, and run.
+
+std::string lowercase(std::string s)
+{
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+/// "<drake:ball_constraint> 'tip_loop'": an element as written (its name attribute, if any).
+std::string tagText(const tinyxml2::XMLElement* e)
+{
+  const char* name = e->Attribute("name");
+  return "<" + std::string(e->Name()) + ">" + (name && *name ? " '" + std::string(name) + "'" : "");
+}
+
+/// The words that make an element name look like a loop closure or a coupling.
+const char* const kClosureWords[] = {"constraint", "closure", "loop", "coupling", "mimic"};
+
+/// Why element `e` is refused, or "" for an element that does not look like a closure or a
+/// coupling, or that the reader reads (<loop> and <loop_joint> children of <robot>). The rule:
+/// any element, at any depth, whose name contains one of kClosureWords (case-insensitive), and an
+/// SDFormat <joint> directly inside <gazebo>.
+std::string closureRefusal(const tinyxml2::XMLElement* e, const tinyxml2::XMLElement* robot)
+{
+  const std::string name = lowercase(e->Name());
+  const tinyxml2::XMLElement* parent = e->Parent() ? e->Parent()->ToElement() : nullptr;
+  const std::string parent_name = parent ? std::string(parent->Name()) : std::string();
+  const bool top = parent == robot;
+  const std::string not_read = tagText(e) + ": loop closures in this form are not read yet";
+  if (name == "joint" && lowercase(parent_name) == "gazebo")
+    return tagText(e) + " inside <gazebo>: loop closures in this form are not read yet (an SDFormat "
+           "joint for Gazebo, beside the URDF's tree; write it as a URDF+ <loop_joint> child of <robot>)";
+  const char* word = nullptr;
+  for (const char* w : kClosureWords)
+    if (name.find(w) != std::string::npos) {
+      word = w;
+      break;
+    }
+  if (!word) return "";
+  if (top && (name == "loop" || name == "loop_joint")) return "";  // read (readLoops)
+  if (name == "loop" || name == "loop_joint")
+    return tagText(e) + " inside <" + parent_name + ">: a loop element is read only as a child of <robot>";
+  if (name == "mimic" && lowercase(parent_name) == "joint") {
+    const std::string joint = attributeOrEmpty(parent, "name");
+    const std::string leader = attributeOrEmpty(e, "joint");
+    return "joint '" + joint + "': <mimic> is not supported: a coupling (joint '" + joint +
+           "' follows joint '" + leader + "'), and couplings are not read yet; drive both joints instead";
+  }
+  if (name == "drake:ball_constraint")
+    return not_read + " (a point constraint: a spherical joint between two bodies; write it as a URDF+ "
+                      "<loop_joint>, for a planar loop a revolute one about the loop's normal)";
+  if (name == "drake:weld_constraint")
+    return not_read + " (a weld between two bodies; write it as a URDF+ <loop_joint type=\"fixed\">)";
+  if (name == "constraint" && top)
+    return not_read + " (the older URDF+ form; write it as a URDF+ <loop> with the same <predecessor> and "
+                      "<successor>, and the type and axis of the closing joint)";
+  if (name == "coupling")
+    return tagText(e) + ": couplings (a linear relation between joint variables) are not read yet; drive "
+                        "the coupled joints instead";
+  return tagText(e) + ": looks like a loop closure or a coupling (its name contains '" + word +
+         "'), which the reader does not read, so the robot would be read as an open tree; loop closures "
+         "are read as URDF+ <loop> and <loop_joint> children of <robot>";
+}
+
+/// Refuses the first element below `e`, in document order, that closureRefusal refuses. The
+/// nesting depth is bounded (detail::kMaxNestingDepth) before this recursion runs.
+void checkClosureForms(const std::string& file, const tinyxml2::XMLElement* e,
+                       const tinyxml2::XMLElement* robot)
+{
+  for (const tinyxml2::XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+    const std::string why = closureRefusal(c, robot);
+    if (!why.empty()) failAt(file, c, why);
+    checkClosureForms(file, c, robot);
+  }
+}
+
+// ---- What the analysis does not use, taken out before urdfdom sees the document: visuals,
+// collisions and materials (urdfdom refuses a file for an unnamed <material>), and the <limit>
+// attributes effort and velocity (urdfdom requires both). Each defect of these is a warning.
+
+/// urdfdom on `xml`, every message it logs captured into `log` (an exception counts as an error).
+urdf::ModelInterfaceSharedPtr runUrdfdom(const std::string& xml, UrdfdomLog& log)
+{
+  std::lock_guard<std::mutex> lock(urdfdomMutex());
+  ScopedCapture capture(log);
+  try {
+    return urdf::parseURDF(xml);
+  } catch (const std::exception& e) {
+    log.errors.push_back(e.what());
+  }
+  return nullptr;
+}
+
+std::string printed(const tinyxml2::XMLDocument& doc)
+{
+  tinyxml2::XMLPrinter printer;
+  doc.Print(&printer);
+  return printer.CStr();
+}
+
+/// What urdfdom says against `e` (a <visual> or <collision> of link `link`, or a top-level
+/// <material> when `link` is empty), parsed alone in a robot of its own: its first error, or "".
+std::string urdfdomComplaint(const tinyxml2::XMLElement* e, const std::string& link)
+{
+  tinyxml2::XMLDocument probe;
+  tinyxml2::XMLElement* robot = probe.NewElement("robot");
+  robot->SetAttribute("name", "probe");
+  probe.InsertEndChild(robot);
+  tinyxml2::XMLElement* probe_link = probe.NewElement("link");
+  probe_link->SetAttribute("name", "probe");
+  (link.empty() ? static_cast<tinyxml2::XMLNode*>(robot) : probe_link)->InsertEndChild(e->DeepClone(&probe));
+  robot->InsertEndChild(probe_link);
+  UrdfdomLog log;
+  (void)runUrdfdom(printed(probe), log);
+  if (log.errors.empty()) return "";
+  std::string what = log.errors.front();
+  const std::string placeholder = "[probe]";
+  const auto at = what.find(placeholder);
+  if (at != std::string::npos) what.replace(at, placeholder.size(), "[" + link + "]");
+  return what;
+}
+
+/// Removes from the document what the analysis does not use, and fills in the <limit>
+/// attributes that urdfdom requires, with one warning per defect: an unnamed or a duplicate
+/// <material>, a <visual>, <collision> or <material> that urdfdom refuses, a missing effort or
+/// velocity. Everything that places a joint or a mass stays for urdfdom and the checks above.
+void relaxForUrdfdom(const std::string& file, tinyxml2::XMLElement* robot)
+{
+  std::map<std::string, int> material_line;  // top-level material name -> its first line
+  tinyxml2::XMLElement* next = nullptr;
+  for (tinyxml2::XMLElement* e = robot->FirstChildElement(); e; e = next) {
+    next = e->NextSiblingElement();
+    const std::string kind = e->Name();
+    if (kind == "material") {
+      const char* name = e->Attribute("name");
+      if (!name) {
+        warnAt(file, e, "<material> without a name: skipped; materials are not used by the analysis");
+      } else if (!material_line.emplace(name, e->GetLineNum()).second) {
+        warnAt(file, e, tagText(e) + " is defined twice (first at line " + std::to_string(material_line[name]) +
+                            "): skipped; materials are not used by the analysis");
+      } else {
+        const std::string why = urdfdomComplaint(e, "");
+        if (!why.empty())
+          warnAt(file, e, tagText(e) + " is refused by urdfdom (" + why +
+                              "): skipped; materials are not used by the analysis");
+      }
+      robot->DeleteChild(e);
+    } else if (kind == "link") {
+      const std::string link = attributeOrEmpty(e, "name");
+      tinyxml2::XMLElement* next_part = nullptr;
+      for (tinyxml2::XMLElement* part = e->FirstChildElement(); part; part = next_part) {
+        next_part = part->NextSiblingElement();
+        const std::string part_kind = part->Name();
+        if (part_kind != "visual" && part_kind != "collision") continue;
+        tinyxml2::XMLElement* next_material = nullptr;
+        for (tinyxml2::XMLElement* m = part->FirstChildElement("material"); m; m = next_material) {
+          next_material = m->NextSiblingElement("material");
+          if (m->Attribute("name")) continue;
+          warnAt(file, m, "<material> without a name, in a <" + part_kind + "> of link '" + link +
+                              "': skipped; materials are not used by the analysis");
+          part->DeleteChild(m);
+        }
+        const std::string why = urdfdomComplaint(part, link);
+        if (!why.empty())
+          warnAt(file, part, "<" + part_kind + "> of link '" + link + "' is refused by urdfdom (" + why +
+                                 "): skipped; " + part_kind + "s are not used by the analysis");
+        e->DeleteChild(part);
+      }
+    } else if (kind == "joint") {
+      if (tinyxml2::XMLElement* limit = e->FirstChildElement("limit")) {
+        for (const char* attribute : {"effort", "velocity"}) {
+          if (limit->Attribute(attribute)) continue;
+          warnAt(file, limit, "<limit> of joint '" + attributeOrEmpty(e, "name") + "' has no " + attribute +
+                                  "; not used by the analysis");
+          limit->SetAttribute(attribute, "0");
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 
 ModelBuilder parseUrdfBuilder(const std::string& text, const std::string& urdf_path)
@@ -457,7 +659,7 @@ ModelBuilder parseUrdfBuilder(const std::string& text, const std::string& urdf_p
                    (doc.ErrorLineNum() > 0 ? " (line " + std::to_string(doc.ErrorLineNum()) + ")"
                                            : std::string()) +
                    ": " + xmlErrorText(doc));
-  const tinyxml2::XMLElement* robot = doc.RootElement();
+  tinyxml2::XMLElement* robot = doc.RootElement();
   if (!robot || std::string(robot->Name()) != "robot")
     fail(file, "expected a <robot> root element, found <" +
                    std::string(robot ? robot->Name() : "") + ">");
@@ -470,6 +672,8 @@ ModelBuilder parseUrdfBuilder(const std::string& text, const std::string& urdf_p
     for (const char* side : {"parent", "child", "predecessor", "successor", "link1", "link2"})
       checkName(file, e->FirstChildElement(side), "link", elementText(e) + ": <" + side + ">");
   }
+  // Loop closures and couplings written in a form that is not read: refused, never a silent tree.
+  checkClosureForms(file, robot, robot);
 
   // 2. <joint>s as written, in file order: types, and links with two parent joints.
   std::vector<std::string> joint_order;
@@ -484,8 +688,6 @@ ModelBuilder parseUrdfBuilder(const std::string& text, const std::string& urdf_p
     JointType jt;
     if (!parseJointType(type, jt))
       fail(file, "joint '" + name + "': unsupported type '" + type + "' (" + kSupportedTypes + ")");
-    if (e->FirstChildElement("mimic"))
-      fail(file, "joint '" + name + "': <mimic> is not supported (drive both joints instead)");
     const std::string child = attributeOrEmpty(e->FirstChildElement("child"), "link");
     if (!child.empty()) {
       auto it = parent_joint_of.find(child);
@@ -511,19 +713,13 @@ ModelBuilder parseUrdfBuilder(const std::string& text, const std::string& urdf_p
                "into the root: declare the loop-closing one as <loop>");
   checkParentCycles(file, link_order, parent_joint_of, parent_of);
 
-  // 3. urdfdom, every error it logs fatal.
+  // 3. urdfdom, on the document without what the analysis does not use (warnings for its
+  //    defects), every error it logs fatal.
+  relaxForUrdfdom(file, robot);
   urdf::ModelInterfaceSharedPtr model;
   {
-    std::lock_guard<std::mutex> lock(urdfdomMutex());
     UrdfdomLog log;
-    {
-      ScopedCapture capture(log);
-      try {
-        model = urdf::parseURDF(text);
-      } catch (const std::exception& e) {
-        log.errors.push_back(e.what());
-      }
-    }
+    model = runUrdfdom(printed(doc), log);
     if (!log.errors.empty() || !model) {
       const std::vector<std::string>& msgs = log.errors.empty() ? log.warnings : log.errors;
       fail(file, "rejected by urdfdom: " +

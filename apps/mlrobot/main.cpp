@@ -14,13 +14,16 @@
 // 4 numerical failure (dead point, no convergence); 5 output could not be written (the system's
 // reason, the file); 128 + N stopped by signal N (SIGINT 130, SIGTERM 143; `run` only, the tables
 // then hold the complete steps and run.json says "stopped"); 1 internal error.
-// Diagnostics on stderr as "mlrobot: error: FILE: what".
+// Diagnostics on stderr as "mlrobot: error: FILE: what"; warnings (what a reader skipped or
+// defaulted, the run going on) as "mlrobot: warning: FILE: what".
 
 #include <mixedloop/compare.hpp>
 #include <mixedloop/io.hpp>
 #include <mixedloop/mixedloop.hpp>
 #include <mixedloop/report.hpp>
 #include <mixedloop/sweep.hpp>
+
+#include "warnings.hpp"  // src/: the readers' warnings (moves to <mixedloop/io.hpp>)
 
 #include <CLI/CLI.hpp>
 
@@ -43,6 +46,17 @@
 
 namespace {
 enum ExitCode { Success = 0, Internal = 1, Usage = 2, InvalidInput = 3, Numerical = 4, OutputFailed = 5 };
+
+/// loadRunConfig, then what the readers skipped or defaulted on stderr, one line each:
+/// "mlrobot: warning: FILE: line N: what" (none when the configuration is refused: the error
+/// line alone says why).
+mixedloop::RunConfig loadConfig(const std::string& path)
+{
+  mixedloop::WarningCollector warnings;
+  mixedloop::RunConfig config = mixedloop::loadRunConfig(path);
+  for (const auto& w : warnings.warnings()) std::cerr << "mlrobot: warning: " << w << "\n";
+  return config;
+}
 
 /// Set by SIGINT / SIGTERM to the signal's number, read by the run between steps.
 std::atomic<int> g_stop{0};
@@ -223,7 +237,7 @@ int main(int argc, char** argv)
     app.parse(argc, argv);
     if (compare->parsed()) {
       std::signal(SIGXFSZ, SIG_IGN);
-      const mixedloop::RunConfig config = mixedloop::loadRunConfig(config_path);
+      const mixedloop::RunConfig config = loadConfig(config_path);
       mixedloop::CompareOptions options;
       options.keep_links = keep_links;
       const mixedloop::CompareResult result = mixedloop::runComparison(config, options);
@@ -246,7 +260,7 @@ int main(int argc, char** argv)
       spec.combination = zip ? mixedloop::SweepCombination::Zip : mixedloop::SweepCombination::Grid;
       spec.threads = threads;
       spec.keep = {mixedloop::Table::Reactions, mixedloop::Table::Solver};
-      const mixedloop::RunConfig config = mixedloop::loadRunConfig(config_path);
+      const mixedloop::RunConfig config = loadConfig(config_path);
       const mixedloop::SweepResult result = mixedloop::runSweep(config_path, spec);
       const std::string dir = output_dir.empty() ? config.output_directory : output_dir;
       std::error_code ec;
@@ -266,7 +280,7 @@ int main(int argc, char** argv)
       return failed == 0 ? Success : Numerical;
     }
     if (run->parsed() || report->parsed()) installSignalHandlers();
-    const mixedloop::RunConfig config = mixedloop::loadRunConfig(config_path);
+    const mixedloop::RunConfig config = loadConfig(config_path);
     if (check->parsed()) {
       std::cout << mixedloop::describeTopology(config);
       const mixedloop::StartCheck start = mixedloop::checkStart(config);

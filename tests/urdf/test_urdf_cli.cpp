@@ -3,13 +3,17 @@
 //   beside this test that points at it (tests/urdf/invalid/NAME.json): exit 3, one diagnostic
 //   line "mlrobot: error: FILE: what" naming the URDF file and the element, nothing written, and
 //   nothing of urdfdom's own console output on the terminal;
-// - the URDF configurations of data/urdf/ run and check successfully, as the README shows.
+// - the URDF configurations of data/urdf/ run and check successfully, as the README shows;
+// - a URDF that urdfdom alone refuses for what the analysis does not use (an unnamed <material>,
+//   <limit>s without velocity and effort) runs, with one warning per defect, and gives the tables
+//   of the same file written completely.
 
 #include "test_paths.hpp"
 #include "catch.hpp"
 #include "cli/run_command.hpp"
 
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <string>
@@ -53,6 +57,26 @@ const std::map<std::string, std::vector<std::string>> kExpected = {
     {"urdf_name_newline",
      {"link (line 6): name: name 'cou\\x0apler' contains a control character (0x0a at byte 3)"}},
     {"urdf_nesting_too_deep", {"XML elements nested deeper than 64 levels (the nesting-depth limit)"}},
+    // Loop closures and couplings in forms that are not read (README "What the URDF reader reads,
+    // skips and refuses"): each file drives every <joint>, so that read as a tree it would run.
+    {"urdf_constraint_position",
+     {"line 25: <constraint> 'j4': loop closures in this form are not read yet (the older URDF+ form"}},
+    {"urdf_drake_ball_constraint",
+     {"line 25: <drake:ball_constraint> 'j4': loop closures in this form are not read yet (a point constraint"}},
+    {"urdf_drake_weld_constraint",
+     {"line 25: <drake:weld_constraint> 'weld': loop closures in this form are not read yet (a weld",
+      "<loop_joint type=\"fixed\">"}},
+    {"urdf_coupling", {"line 25: <coupling> 'c1': couplings (a linear relation between joint variables) are not read yet"}},
+    {"urdf_loop_constraint",
+     {"line 25: <loop_constraint> 'j4': looks like a loop closure or a coupling (its name contains 'constraint')"}},
+    {"urdf_loop_joint_spherical",
+     {"line 25: loop_joint 'j4': unsupported type 'spherical'", "loop closures of this type are not read yet"}},
+    {"urdf_gazebo_joint",
+     {"line 26: <joint> 'j4' inside <gazebo>: loop closures in this form are not read yet (an SDFormat joint"}},
+    {"urdf_closure_nested",
+     {"line 26: <kinematic_closure> 'j4': looks like a loop closure or a coupling (its name contains 'closure')"}},
+    {"urdf_mimic",
+     {"line 24: joint 'j3': <mimic> is not supported: a coupling (joint 'j3' follows joint 'j2')", "couplings are not read yet"}},
 };
 
 std::string outRoot()
@@ -132,4 +156,54 @@ TEST_CASE("mlrobot run and check on the URDF robots of data/urdf")
     CHECK(c.out.find("mobility at step 1: ok") != std::string::npos);
     CHECK(c.out.find("loops: 1") != std::string::npos);
   }
+}
+
+namespace {
+std::string slurpFile(const std::string& path)
+{
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+}  // namespace
+
+TEST_CASE("mlrobot run on a URDF with an unnamed material and limits without velocity: warnings, the same tables")
+{
+  const std::string root = outRoot();
+  const std::string dir = kSource + "/tests/data/urdf_lenient";
+  const std::string out_lenient = root + "/lenient.out", out_strict = root + "/strict.out";
+  fs::remove_all(out_lenient);
+  fs::remove_all(out_strict);
+  const auto lenient = runCommand({MIXEDLOOP_MLROBOT, "run", dir + "/fourbar_lenient.json", "-o", out_lenient},
+                                  root + "/lenient");
+  INFO("stderr: " << lenient.err);
+  REQUIRE(lenient.exit_code == 0);
+  const std::string urdf = dir + "/fourbar_lenient.urdf";
+  const std::vector<std::string> expected = {
+      "mlrobot: warning: " + urdf + ": line 20: <material> without a name, in a <visual> of link 'coupler': "
+          "skipped; materials are not used by the analysis",
+      "mlrobot: warning: " + urdf + ": line 51: <limit> of joint 'j2' has no velocity; not used by the analysis",
+      "mlrobot: warning: " + urdf + ": line 58: <limit> of joint 'j3' has no effort; not used by the analysis",
+      "mlrobot: warning: " + urdf + ": line 58: <limit> of joint 'j3' has no velocity; not used by the analysis",
+  };
+  std::string want;
+  for (const auto& line : expected) want += line + "\n";
+  CHECK(lenient.err == want);  // one line per defect, nothing else (urdfdom's own output captured)
+
+  const auto strict = runCommand({MIXEDLOOP_MLROBOT, "run", dir + "/fourbar_strict.json", "-o", out_strict},
+                                 root + "/strict");
+  INFO("strict stderr: " << strict.err);
+  REQUIRE(strict.exit_code == 0);
+  CHECK(strict.err.empty());
+  for (const char* t : {"joints.csv", "points.csv", "links.csv", "reactions.csv", "solver.csv"}) {
+    INFO(t);
+    const std::string a = slurpFile(out_lenient + "/" + t), b = slurpFile(out_strict + "/" + t);
+    CHECK(!a.empty());
+    CHECK(a == b);
+  }
+
+  // `check` reads the same way: the warnings on stderr, the verdict on stdout.
+  const auto c = runCommand({MIXEDLOOP_MLROBOT, "check", dir + "/fourbar_lenient.json"}, root + "/lenient.check");
+  CHECK(c.exit_code == 0);
+  CHECK(c.err == want);
+  CHECK(c.out.find("mobility at step 1: ok") != std::string::npos);
 }

@@ -6,13 +6,19 @@
 //   agree), the order of the joints (tree first, parents before children, then the loops, which
 //   become the cut joints);
 // - every defect of the issue gets an InputError naming the file and the element, urdfdom's own
-//   complaints included, and nothing reaches the terminal through console_bridge.
+//   complaints included, and nothing reaches the terminal through console_bridge;
+// - an element that looks like a loop closure or a coupling and is not read is refused with its
+//   line, while the plain extensions (<gazebo>, <transmission>, <ros2_control>) are not; what
+//   the analysis does not use (visuals, collisions, materials, limit effort and velocity) is
+//   skipped or defaulted with one warning per defect, and changes nothing in the model.
 
 #include "test_paths.hpp"
 #include "catch.hpp"
 
 #include <mixedloop/io.hpp>
 #include <mixedloop/mixedloop.hpp>
+
+#include "warnings.hpp"  // src/
 
 #include <console_bridge/console.h>
 
@@ -567,4 +573,123 @@ TEST_CASE("urdfdom's console_bridge output is captured into the message, and the
   CHECK(mine.count == 1);
   // Leave no pointer to `mine` behind.
   console_bridge::useOutputHandler(console_bridge::getOutputHandler());
+}
+
+namespace {
+/// The warnings of loading `text` (which must load), and the model.
+std::vector<std::string> loadWarnings(const std::string& name, const std::string& text, ModelBuilder* out = nullptr)
+{
+  WarningCollector warnings;
+  ModelBuilder b = loadUrdfBuilder(writeUrdf(name, text));
+  if (out) *out = b;
+  return warnings.warnings();
+}
+}  // namespace
+
+TEST_CASE("URDF: closures and couplings in forms not read are refused with their line; plain extensions are not")
+{
+  const std::string j_ab =
+      "<joint name=\"j1\" type=\"continuous\"><parent link=\"a\"/><child link=\"b\"/></joint>\n";
+  struct Case {
+    const char* name;
+    std::string element;  // on line 2 of the file
+    std::vector<std::string> fragments;
+  };
+  const std::vector<Case> cases = {
+      {"case_insensitive", "<Kinematic_LOOP name=\"k\"/>", {"line 2: <Kinematic_LOOP> 'k': looks like a loop closure", "contains 'loop'"}},
+      {"coupling_word", "<joint_couplings/>", {"line 2: <joint_couplings>: looks like a loop closure or a coupling (its name contains 'coupling')"}},
+      {"mimic_elsewhere", "<gazebo><plugin name=\"m\"><mimicJoint>b</mimicJoint></plugin></gazebo>", {"line 2: <mimicJoint>: looks like", "contains 'mimic'"}},
+      {"loop_nested", "<gazebo><loop name=\"l\" type=\"revolute\"/></gazebo>", {"line 2: <loop> 'l' inside <gazebo>: a loop element is read only as a child of <robot>"}},
+      {"constraint_nested", "<extra><constraint name=\"c\" type=\"position\"/></extra>", {"line 2: <constraint> 'c': looks like", "contains 'constraint'"}},
+  };
+  for (const auto& c : cases) {
+    std::string path;
+    const std::string msg = loadError(c.name, "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/>\n" + c.element +
+                                                  "\n" + j_ab + "</robot>", &path);
+    INFO(c.name << ": " << msg);
+    CHECK(msg.rfind(path + ": ", 0) == 0);
+    for (const auto& f : c.fragments) {
+      INFO("fragment: " << f);
+      CHECK(contains(msg, f));
+    }
+  }
+
+  // Plainly not closures: accepted, without a warning, and the model is the tree alone.
+  const std::string extensions = R"(<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro">
+  <material name="red"><color rgba="1 0 0 1"/></material>
+  <link name="a"/><link name="b"/>
+  <joint name="j1" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+    <dynamics damping="0.1" friction="0"/></joint>
+  <transmission name="t1"><type>transmission_interface/SimpleTransmission</type>
+    <joint name="j1"><hardwareInterface>EffortJointInterface</hardwareInterface></joint>
+    <actuator name="m1"><mechanicalReduction>1</mechanicalReduction></actuator></transmission>
+  <ros2_control name="sys" type="system"><hardware><plugin>mock_components/GenericSystem</plugin></hardware>
+    <joint name="j1"><command_interface name="effort"/><state_interface name="position"/></joint></ros2_control>
+  <gazebo reference="b"><material>Gazebo/Red</material><mu1>0.2</mu1></gazebo>
+  <gazebo><plugin name="gazebo_ros_control" filename="libgazebo_ros_control.so"><robotNamespace>/r</robotNamespace></plugin></gazebo>
+</robot>)";
+  ModelBuilder b("x");
+  CHECK(loadWarnings("extensions", extensions, &b).empty());
+  const Model m = b.build();
+  CHECK(m.joints.size() == 1);
+}
+
+TEST_CASE("URDF: what the analysis does not use is skipped or defaulted, one warning per defect, the model unchanged")
+{
+  const std::string inertial =
+      "<inertial><origin xyz=\"0.5 0 0\"/><mass value=\"2\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.2\" iyz=\"0\" izz=\"0.3\"/></inertial>";
+  const auto robot = [&](const std::string& extra_top, const std::string& link_parts, const std::string& limit) {
+    return "<robot name=\"r\">\n" + extra_top + "<link name=\"a\"/>\n<link name=\"b\">" + inertial + "\n" + link_parts +
+           "</link>\n<joint name=\"j1\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/>"
+           "<origin xyz=\"1 2 3\" rpy=\"0.1 0.2 0.3\"/><axis xyz=\"0 1 0\"/>\n" + limit + "</joint>\n</robot>\n";
+  };
+  const std::string complete = robot("", "", "<limit lower=\"-1\" upper=\"1\" effort=\"5\" velocity=\"2\"/>\n");
+  CHECK(loadWarnings("complete", complete).empty());
+  const std::string lenient = robot(
+      "<material><color rgba=\"1 0 0 1\"/></material>\n"        // line 2: no name
+      "<material name=\"m\"><color rgba=\"1 0 0 1\"/></material>\n"  // line 3
+      "<material name=\"m\"><color rgba=\"0 1 0 1\"/></material>\n"  // line 4: defined twice
+      "<material name=\"nocolor\"/>\n",                              // line 5: urdfdom refuses it
+      "<visual><geometry><box size=\"1 1 1\"/></geometry><material><color rgba=\"1 0 0 1\"/></material></visual>\n"  // line 8
+      "<visual><geometry><mesh/></geometry></visual>\n"                                                            // line 9
+      "<collision><geometry><capsule radius=\"1\" length=\"2\"/></geometry></collision>\n"                         // line 10
+      "<visual><geometry><sphere radius=\"1\"/></geometry><material name=\"m\"/></visual>\n",                      // line 11: fine
+      "<limit lower=\"-1\" upper=\"1\"/>\n");  // line 14
+  ModelBuilder lb("x"), cb("x");
+  const std::vector<std::string> w = loadWarnings("lenient", lenient, &lb);
+  (void)loadWarnings("complete", complete, &cb);
+  const std::string f = fs::path(MIXEDLOOP_BINARY_DIR) / "urdf_loader_files" / "lenient.urdf";
+  const std::vector<std::string> expected = {
+      f + ": line 2: <material> without a name: skipped; materials are not used by the analysis",
+      f + ": line 4: <material> 'm' is defined twice (first at line 3): skipped; materials are not used by the analysis",
+      f + ": line 5: <material> 'nocolor' is refused by urdfdom (Material [nocolor] color has no rgba): skipped; "
+          "materials are not used by the analysis",
+      f + ": line 8: <material> without a name, in a <visual> of link 'b': skipped; materials are not used by the analysis",
+      f + ": line 9: <visual> of link 'b' is refused by urdfdom (Mesh must contain a filename attribute): skipped; "
+          "visuals are not used by the analysis",
+      f + ": line 10: <collision> of link 'b' is refused by urdfdom (Unknown geometry type 'capsule'): skipped; "
+          "collisions are not used by the analysis",
+      f + ": line 14: <limit> of joint 'j1' has no effort; not used by the analysis",
+      f + ": line 14: <limit> of joint 'j1' has no velocity; not used by the analysis",
+  };
+  CHECK(w == expected);
+  // The same model as the complete file: placements, axis, inertia.
+  const Model ml = lb.build(), mc = cb.build();
+  REQUIRE(ml.joints.size() == 1);
+  REQUIRE(mc.joints.size() == 1);
+  CHECK(ml.joints[0].pre.matrix() == mc.joints[0].pre.matrix());
+  CHECK(ml.joints[0].post.matrix() == mc.joints[0].post.matrix());
+  REQUIRE(ml.links.size() == mc.links.size());
+  for (std::size_t i = 0; i < ml.links.size(); ++i) {
+    CHECK(ml.links[i].inertia.mass == mc.links[i].inertia.mass);
+    CHECK(ml.links[i].inertia.com == mc.links[i].inertia.com);
+    CHECK(ml.links[i].inertia.inertia == mc.links[i].inertia.inertia);
+  }
+
+  // What places a joint or a mass stays strict, and so do limit values that are given.
+  CHECK(contains(loadError("bad_lower", robot("", "", "<limit lower=\"x\" upper=\"1\"/>\n")), "lower value (x) is not a valid float"));
+  CHECK(contains(loadError("bad_visual_and_origin",
+                           "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"><visual><geometry><mesh/></geometry></visual></link>"
+                           "<joint name=\"j1\" type=\"continuous\"><parent link=\"a\"/><child link=\"b\"/><origin xyz=\"1 0\"/></joint></robot>"),
+                 "joint [j1]"));
 }
