@@ -1,6 +1,6 @@
-// The readers' warning channel (warnings.hpp): one stack of collectors per thread.
+// The readers' warning channel (<mixedloop/warnings.hpp>): one stack of collectors per thread.
 
-#include "warnings.hpp"
+#include <mixedloop/warnings.hpp>
 
 #include <utility>
 

@@ -1,8 +1,6 @@
 find_package(CLI11 REQUIRED)
 add_executable(mlrobot main.cpp)
 target_link_libraries(mlrobot PRIVATE mixedloop::mixedloop CLI11::CLI11)
-# src/warnings.hpp, the readers' warning channel, until it moves to <mixedloop/io.hpp>.
-target_include_directories(mlrobot PRIVATE ${PROJECT_SOURCE_DIR}/src)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(mlrobot PRIVATE -Wall -Wextra -Wpedantic)
 endif()

@@ -22,8 +22,8 @@
 #include <mixedloop/mixedloop.hpp>
 #include <mixedloop/report.hpp>
 #include <mixedloop/sweep.hpp>
+#include <mixedloop/warnings.hpp>
 
-#include "warnings.hpp"  // src/: the readers' warnings (moves to <mixedloop/io.hpp>)
 
 #include <CLI/CLI.hpp>
 

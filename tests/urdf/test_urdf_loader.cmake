@@ -4,5 +4,3 @@ if(NOT TARGET console_bridge::console_bridge)
   find_package(console_bridge REQUIRED)
 endif()
 target_link_libraries(${name} PRIVATE console_bridge::console_bridge)
-# src/warnings.hpp: the loader's warnings (what it skips or defaults), collected by the test.
-target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)

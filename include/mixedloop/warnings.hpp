@@ -3,9 +3,7 @@
 // not use it ("robot.urdf: line 12: <limit> of joint 'j1' has no velocity; not used by the
 // analysis"). The library never prints: a caller that wants them holds a WarningCollector while
 // it loads (mlrobot prints each as "mlrobot: warning: ...").
-//
-// In src/ (not installed) for now: these declarations belong beside loadRunConfig in
-// <mixedloop/io.hpp> and move there when that header is next changed.
+// Part of mixedloop::io (the readers are); <mixedloop/mixedloop.hpp> includes it.
 
 #include <string>
 #include <vector>
