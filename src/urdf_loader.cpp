@@ -15,7 +15,7 @@
 //      carries on (a <mass/> without value drops the whole inertial). It parses the document
 //      printed back without what the analysis does not use (visuals, collisions, materials) and
 //      with a missing <limit> effort or velocity filled in (relaxForUrdfdom), each defect of
-//      these a warning (warnings.hpp) with its line in the file as written.
+//      these a warning (<mixedloop/warnings.hpp>) with its line in the file as written.
 //   4. Links in file order, tree joints parents before children, then the loop elements, so that
 //      the loop elements become the cut joints of the builder.
 
@@ -23,7 +23,7 @@
 #include <mixedloop/io.hpp>
 
 #include "input_file.hpp"
-#include "warnings.hpp"
+#include <mixedloop/warnings.hpp>
 
 #include <console_bridge/console.h>
 #include <tinyxml2.h>
@@ -58,7 +58,7 @@ namespace {
   fail(file, "line " + std::to_string(e->GetLineNum()) + ": " + what);
 }
 
-/// A warning "FILE: line N: what" to the caller's WarningCollector (warnings.hpp).
+/// A warning "FILE: line N: what" to the caller's WarningCollector (<mixedloop/warnings.hpp>).
 void warnAt(const std::string& file, const tinyxml2::XMLElement* e, const std::string& what)
 {
   detail::warn(file + ": " + detail::printableName("line " + std::to_string(e->GetLineNum()) + ": " + what));
@@ -205,7 +205,24 @@ struct LoopElement {
   Transform origin = Transform::Identity();        ///< joint frame in the parent link
   Transform child_origin = Transform::Identity();  ///< joint frame in the child link
   Vector3 axis = Vector3::UnitX();
+  Vector3 axis2 = Vector3::UnitY();  ///< a universal loop joint's <axis2>
 };
+
+const char* const kLoopTypes = "expected revolute, continuous, prismatic, fixed, universal or spherical";
+
+/// The types of a loop element: the tree joints' and the joints of several axes.
+bool parseLoopType(const std::string& t, JointType& out)
+{
+  if (t == "spherical") {
+    out = JointType::Spherical;
+    return true;
+  }
+  if (t == "universal") {
+    out = JointType::Universal;
+    return true;
+  }
+  return parseJointType(t, out);
+}
 
 std::string attributeOrEmpty(const tinyxml2::XMLElement* e, const char* name)
 {
@@ -223,15 +240,26 @@ LoopElement readLoopHead(const std::string& file, const tinyxml2::XMLElement* e)
     fail(file, kind + " (line " + std::to_string(e->GetLineNum()) + "): missing attribute 'name'");
   l.what = kind + " '" + l.name + "'";
   const char* type = e->Attribute("type");
-  if (!type) failAt(file, e, l.what + ": missing attribute 'type' (" + kSupportedTypes + ")");
-  if (!parseJointType(type, l.type))
-    failAt(file, e, l.what + ": unsupported type '" + type + "' (" + kSupportedTypes +
+  if (!type) failAt(file, e, l.what + ": missing attribute 'type' (" + kLoopTypes + ")");
+  if (!parseLoopType(type, l.type))
+    failAt(file, e, l.what + ": unsupported type '" + type + "' (" + kLoopTypes +
                         "): loop closures of this type are not read yet");
-  if (const tinyxml2::XMLElement* a = e->FirstChildElement("axis")) {
+  const auto readAxis = [&](const char* tag, Vector3& out) {
+    const tinyxml2::XMLElement* a = e->FirstChildElement(tag);
+    if (!a) return false;
     const char* xyz = a->Attribute("xyz");
-    if (!xyz) fail(file, l.what + ": <axis> without attribute 'xyz'");
-    l.axis = parseVector3(file, l.what + ": axis", "xyz", xyz);
-  }
+    if (!xyz) failAt(file, a, l.what + ": <" + tag + "> without attribute 'xyz'");
+    out = parseVector3(file, l.what + ": " + tag, "xyz", xyz);
+    return true;
+  };
+  const bool has_axis = readAxis("axis", l.axis);
+  if (has_axis && l.type == JointType::Spherical)
+    failAt(file, e, l.what + ": a spherical joint has no <axis> (it turns about every axis through its origin)");
+  const bool has_axis2 = readAxis("axis2", l.axis2);
+  if (has_axis2 && l.type != JointType::Universal)
+    failAt(file, e, l.what + ": <axis2> is read only for a universal loop joint");
+  if (l.type == JointType::Universal && (!has_axis || !has_axis2))
+    failAt(file, e, l.what + ": a universal loop joint needs <axis> and <axis2> (its second axis, in the frame after the first rotation)");
   return l;
 }
 
@@ -795,15 +823,17 @@ ModelBuilder parseUrdfBuilder(const std::string& text, const std::string& urdf_p
   for (const LoopElement& l : readLoops(file, robot, links)) {
     if (l.parent == l.child) fail(file, l.what + ": connects link '" + l.parent + "' to itself");
     std::pair<Transform, Transform> placement{l.origin, l.child_origin.inverse()};
-    if (l.type != JointType::Fixed) {
+    Vector3 axis2 = Vector3::UnitX();
+    if (l.type != JointType::Fixed && l.type != JointType::Spherical) {
       try {
         placement = originAxisPlacement<double>(l.origin, l.axis, l.child_origin);
+        if (l.type == JointType::Universal) axis2 = secondAxisInJointFrame<double>(l.axis, l.axis2);
       } catch (const std::invalid_argument& e) {
         fail(file, l.what + ": " + e.what());
       }
     }
     try {
-      b.addJoint(l.name, l.type, l.parent, l.child, placement.first, placement.second);
+      b.addJoint(l.name, l.type, l.parent, l.child, placement.first, placement.second, axis2);
     } catch (const ModelError& e) {
       fail(file, l.what + ": " + e.what());
     }

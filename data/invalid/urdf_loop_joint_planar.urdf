@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- Defect: the rocker's ground pivot is a URDF+ <loop_joint type="spherical">, a type of closing joint not read yet. -->
+<!-- Defect: the rocker's ground pivot is a URDF+ <loop_joint type="planar">, a type of closing joint not read yet. -->
 <robot name="fourbar">
   <link name="base"/>
   <link name="crank"/>
@@ -22,7 +22,7 @@
     <origin xyz="3 0 0"/>
     <axis xyz="0 0 1"/>
   </joint>
-  <loop_joint name="j4" type="spherical">
+  <loop_joint name="j4" type="planar">
     <link1 link="rocker" xyz="2.5 0 0"/>
     <link2 link="base" xyz="-2 0 0"/>
   </loop_joint>

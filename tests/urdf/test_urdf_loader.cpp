@@ -18,7 +18,7 @@
 #include <mixedloop/io.hpp>
 #include <mixedloop/mixedloop.hpp>
 
-#include "warnings.hpp"  // src/
+#include <mixedloop/warnings.hpp>
 
 #include <console_bridge/console.h>
 
@@ -692,4 +692,37 @@ TEST_CASE("URDF: what the analysis does not use is skipped or defaulted, one war
                            "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"><visual><geometry><mesh/></geometry></visual></link>"
                            "<joint name=\"j1\" type=\"continuous\"><parent link=\"a\"/><child link=\"b\"/><origin xyz=\"1 0\"/></joint></robot>"),
                  "joint [j1]"));
+}
+
+TEST_CASE("spherical and universal <loop_joint>s are read; their malformed forms are refused")
+{
+  const std::string head = R"(<?xml version="1.0"?><robot name="r"><link name="base"/><link name="a"/><link name="b"/>
+<joint name="j1" type="continuous"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/></joint>
+<joint name="j2" type="continuous"><parent link="a"/><child link="b"/><origin xyz="1 0 0"/><axis xyz="0 1 0"/></joint>
+)";
+  const auto model = [&](const std::string& loop) { return parseUrdfModel(head + loop + "</robot>", "r.urdf"); };
+  const Model s = model(R"(<loop_joint name="c" type="spherical"><link1 link="b" xyz="1 0 0"/><link2 link="base" xyz="2 0 0"/></loop_joint>)");
+  const auto& cs = s.joints[static_cast<std::size_t>(s.findJoint("c"))];
+  CHECK(cs.type == JointType::Spherical);
+  CHECK(cs.cut);
+  CHECK(cs.nq() == 3);
+  CHECK((cs.pre.translation() - Vector3(1, 0, 0)).norm() == 0);
+  const Model u = model(R"(<loop_joint name="c" type="universal"><link1 link="b" xyz="1 0 0"/><link2 link="base" xyz="2 0 0"/>
+<axis xyz="0 0 1"/><axis2 xyz="1 0 0"/></loop_joint>)");
+  const auto& cu = u.joints[static_cast<std::size_t>(u.findJoint("c"))];
+  CHECK(cu.type == JointType::Universal);
+  CHECK(cu.nq() == 2);
+  CHECK((cu.axis2 - Vector3(1, 0, 0)).norm() < 1e-15);  // the first axis is z: the pre frame's is the joint's
+  const auto refused = [&](const std::string& loop, const std::string& what) {
+    INFO(loop);
+    CHECK_THROWS_WITH(model(loop), Catch::Matchers::Contains(what));
+  };
+  refused(R"(<loop_joint name="c" type="spherical"><link1 link="b"/><link2 link="base"/><axis xyz="0 0 1"/></loop_joint>)",
+          "a spherical joint has no <axis>");
+  refused(R"(<loop_joint name="c" type="universal"><link1 link="b"/><link2 link="base"/><axis xyz="0 0 1"/></loop_joint>)",
+          "needs <axis> and <axis2>");
+  refused(R"(<loop_joint name="c" type="universal"><link1 link="b"/><link2 link="base"/><axis xyz="0 0 1"/><axis2 xyz="0 0 3"/></loop_joint>)",
+          "parallel");
+  refused(R"(<loop_joint name="c" type="revolute"><link1 link="b"/><link2 link="base"/><axis xyz="0 0 1"/><axis2 xyz="1 0 0"/></loop_joint>)",
+          "<axis2> is read only for a universal loop joint");
 }

@@ -1,5 +1,6 @@
 // The same mechanism written as a URDF (data/urdf/NAME.urdf, run by NAME.json) and as a JSON
-// robot in Denavit-Hartenberg form (NAME_twin.json) gives the same step tables: runAnalysis writes
+// robot in Denavit-Hartenberg form (NAME_twin.json; origin / axis form for the RRRRS loop, whose
+// spherical joint has no DH form) gives the same step tables: runAnalysis writes
 // both into the build tree and every CSV is compared number by number, rows matched by step and
 // entity. URDF link frames sit at the joint, DH frames at the distal end: the point and centre of
 // mass coordinates differ between the files, their base-frame results must not.
@@ -199,6 +200,11 @@ void checkTwins(const std::string& name, bool expect_same_scales, bool same_loop
 TEST_CASE("four-bar: URDF and JSON twin give the same step tables")
 {
   checkTwins("fourbar", true, true);
+}
+
+TEST_CASE("RRRRS loop closed by a spherical <loop_joint>: URDF and JSON twin give the same step tables")
+{
+  checkTwins("rrrrs_loop", true, true);
 }
 
 TEST_CASE("thesis robot: URDF and JSON twin give the same step tables")
