@@ -280,3 +280,85 @@ TEST_CASE("a spherical joint turns a full turn about a tilted axis without loss 
                                                                         << worst);
   }
 }
+
+TEST_CASE("a driven spherical joint in a loop is followed on the rotation group through a full turn",
+          "[joints][closed-form]")
+{
+  // The link hangs from the ground by a driven spherical joint at the origin, r = -t n on step k
+  // (t = (k - 1) 5 degrees, past the half turn where the rotation vector flips), and closes to the
+  // ground by a revolute cut joint about n: the revolute joint is at theta = t, with rates
+  // theta' = -n . qd_s, theta'' = -n . qdd_s. The loop is consistent (the spherical joint's other
+  // two axes do not open it), so Newton's least-squares steps close it exactly. The predictor's
+  // driven change is then the local increment, the same at every step, across the flip.
+  const Vector3 n = Vector3(1, 2, 2) / 3;
+  Robot r;
+  r.link("L", inertia(2.0, Vector3(0.3, -0.1, 0.2), 0.05, 0.04, 0.06, 0.004, -0.002, 0.003));
+  const Vector3 zero = Vector3::Zero();
+  r.originAxis("S", JointType::Spherical, "ground", "L", zero, zero, Vector3::UnitZ());
+  r.originAxis("R", JointType::Revolute, "L", "ground", zero, zero, n);
+  r.driven = {"S"};
+  r.build();
+  const Model& m = r.model;
+  const int s = m.joints[static_cast<std::size_t>(m.findJoint("S"))].var_first;
+  Run run;
+  run.steps = 73;
+  const double inc = 5 * kDeg, rate = 0.9, acc = -0.4;
+  for (int k = 0; k < 3; ++k) run.driven.push_back({s + k, 0.0, -inc * n[k], -rate * n[k], -acc * n[k]});
+  run.q_start = VectorX::Zero(m.nv());
+  Data data(m, r.task);
+  VectorX q = run.q_start, qd = VectorX::Zero(m.nv()), qdd = qd;
+  for (int step = 1; step <= run.steps; ++step) {
+    INFO("step " << step);
+    REQUIRE(runKinematics(r, run, step, data, q, qd, qdd));
+    CHECK(std::abs(q[r.var("R")] - (step - 1) * inc) < 1e-11);
+    CHECK(std::abs(qd[r.var("R")] - rate) < 1e-12);
+    CHECK(std::abs(qdd[r.var("R")] - acc) < 1e-12);
+  }
+}
+
+TEST_CASE("a driven spherical joint on a path that turns its axis: the loop's spherical unknown "
+          "follows it on the rotation group",
+          "[joints][closed-form]")
+{
+  // A link hung from the ground by a driven spherical joint S1 at the origin and closed to the
+  // ground by a spherical cut joint S2 at the same point: exp(r1) exp(r2) = I, so r2 is the
+  // rotation vector of exp(-r1), and the rates are qd2 = -exp(r1) qd1, qdd2 = -exp(r1) qdd1 (S2's
+  // frame after its rotation is the ground's; S1's is the link's). The driven rotation vector
+  // r1 = r0 + (k - 1) increment with r0 not along the increment turns its axis from step to step
+  // and passes the half turn; the predictor's driven change is the local increment
+  // log(exp(r_last)^T exp(r)), not the difference of the vectors (which only costs iterations
+  // when it is wrong: the closure is exact either way).
+  Robot r;
+  r.link("L", inertia(2.0, Vector3(0.3, -0.1, 0.2), 0.05, 0.04, 0.06, 0.004, -0.002, 0.003));
+  const Vector3 zero = Vector3::Zero();
+  r.originAxis("S1", JointType::Spherical, "ground", "L", zero, zero, Vector3::UnitZ());
+  r.originAxis("S2", JointType::Spherical, "L", "ground", zero, zero, Vector3::UnitZ());
+  r.driven = {"S1"};
+  r.build();
+  const Model& m = r.model;
+  const int s1 = m.joints[static_cast<std::size_t>(m.findJoint("S1"))].var_first;
+  const int s2 = m.joints[static_cast<std::size_t>(m.findJoint("S2"))].var_first;
+  const Vector3 r0(0.3, -0.2, 0.1), inc(0.05, 0.11, -0.08), w(0.7, -0.4, 1.1), dw(-0.3, 0.8, 0.2);
+  Run run;
+  run.steps = 40;  // |r1| from 0.37 to 5.6 rad
+  for (int k = 0; k < 3; ++k) run.driven.push_back({s1 + k, r0[k], inc[k], w[k], dw[k]});
+  run.q_start = VectorX::Zero(m.nv());
+  Data data(m, r.task);
+  VectorX q = run.q_start, qd = VectorX::Zero(m.nv()), qdd = qd;
+  int iterations = 0;
+  for (int step = 1; step <= run.steps; ++step) {
+    INFO("step " << step);
+    REQUIRE(runKinematics(r, run, step, data, q, qd, qdd));
+    iterations += data.loops[0].iterations;
+    const Vector3 r1 = q.segment<3>(s1);
+    const Matrix3 rot1 = rotationOfVector(r1);
+    CHECK((rotationOfVector(q.segment<3>(s2)) - rot1.transpose()).cwiseAbs().maxCoeff() < 1e-13);
+    CHECK(q.segment<3>(s2).norm() <= kPi + 1e-12);
+    CHECK((qd.segment<3>(s2) + rot1 * w).norm() < 1e-12);
+    CHECK((qdd.segment<3>(s2) + rot1 * dw).norm() < 1e-12);
+  }
+  // The loop is solved by the predictor itself when the driven change is the local increment
+  // (measured: 1 iteration over the 40 steps; 64 with the difference of the vectors instead).
+  CHECK(iterations < run.steps);
+  WARN("driven spherical joint on a turning axis: " << iterations << " Newton iterations over " << run.steps << " steps");
+}
