@@ -7,7 +7,7 @@
 # arrives: the CLI and its exit codes (test_cli, test_cli_sweep), every file of data/invalid
 # through mlrobot (test_invalid_inputs) and every bad URDF (test_urdf_cli: urdfdom's leak shows
 # there), the JSON and URDF readers (test_config_json, test_urdf_loader), the tables (test_tables), the sweep's thread pool (test_sweep), the loop
-# closure (test_loop_closure) and the fuzz regressions and seeds (test_fuzz_regressions). Building
+# closure (test_loop_closure), the joints of several variables (test_multi_axis_joints) and the fuzz regressions and seeds (test_fuzz_regressions). Building
 # every test file under the sanitizers does not fit CI's time on 2 cores; SANITIZE_TESTS="..."
 # names another set. BUILD_DIR (build-asan), JOBS (nproc) for the build.
 set -euo pipefail
@@ -16,7 +16,7 @@ root=$PWD
 build=${BUILD_DIR:-build-asan}
 tests=(${SANITIZE_TESTS:-cli/test_cli cli/test_cli_sweep cli/test_invalid_inputs io/test_config_json
        urdf/test_urdf_cli urdf/test_urdf_loader io/test_tables io/test_sweep core/test_loop_closure
-       fuzz/test_fuzz_regressions cli/test_output_options cli/test_trajectory})
+       fuzz/test_fuzz_regressions cli/test_output_options cli/test_trajectory core/test_multi_axis_joints})
 launcher=()
 if command -v ccache >/dev/null; then
   export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
