@@ -425,13 +425,16 @@ NB_MODULE(_core, m)
             for (int v = 0; v < x.nv(); ++v) n.push_back(variableName(x, v));
             return n;
           },
-          "Names of the entries of q, 'joint.theta' or 'joint.s'.")
+          "Names of the entries of q: 'joint.theta', 'joint.s', 'joint.theta1', 'joint.theta2', 'joint.rx', "
+          "'joint.ry', 'joint.rz'.")
       .def_prop_ro(
           "variables",
           [](const Model& x) {
             std::vector<std::pair<std::string, std::string>> n;
-            for (const auto& v : x.variables)
-              n.emplace_back(x.joints[static_cast<std::size_t>(v.joint)].name, toString(v.kind));
+            for (const auto& v : x.variables) {
+              const auto& j = x.joints[static_cast<std::size_t>(v.joint)];
+              n.emplace_back(j.name, mixedloop::variableName(j.type, v));
+            }
             return n;
           },
           "The entries of q as (joint name, 'theta' | 's').")
@@ -446,11 +449,13 @@ NB_MODULE(_core, m)
       .def("link_index", &linkIndex, "name"_a, "Index of the named link (KeyError if none).")
       .def("joint_index", &jointIndex, "name"_a, "Index of the named joint (KeyError if none).")
       .def("variable_index", &variableIndexOf, "name"_a,
-           "Index in q of 'joint.theta', 'joint.s', or a joint name alone for a one-variable joint.")
+           "Index in q of 'joint.theta', 'joint.s', 'joint.theta1', 'joint.rx', ..., or a joint name alone for a "
+           "one-variable joint.")
       .def("variable_index", &variableIndex, "joint"_a, "kind"_a,
-           "Index in q of the variable `kind` ('theta' or 's') of `joint`.")
+           "Index in q of the variable `kind` (theta, s, theta1, theta2, rx, ry, rz) of `joint`.")
       .def("joint", &jointInfo, "index"_a,
-           "A joint's description: name, type, parent and child link names, cut, loop, var_theta, var_s.")
+           "A joint's description: name, type, parent and child link names, cut, loop, var_theta, var_s, "
+           "var_first, var_count.")
       .def("joint", [](const Model& x, const std::string& n) { return jointInfo(x, jointIndex(x, n)); }, "name"_a,
            "A joint's description by name.")
       .def("__repr__", [](const Model& x) {
