@@ -496,6 +496,8 @@ S correctionSize(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, const Grou
   S c = S(0);
   for (std::size_t ui = 0; ui < mg.unknowns.size(); ++ui) {
     const int var = mg.unknowns[ui];
+    // Not a rotation vector's components: at a half turn the vector flips to its opposite.
+    if (model.variables[static_cast<std::size_t>(var)].kind == VariableKind::Rotation) continue;
     c = std::max(c, std::abs(toScaled(model, var, g.scale, S(q[var] - g.predicted.coeff(static_cast<Eigen::Index>(ui))))));
   }
   for (int ui : mg.unknown_rotations)  // a spherical joint's change as one rotation
