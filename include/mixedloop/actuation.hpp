@@ -19,6 +19,17 @@
 
 namespace mixedloop {
 
+/// An idle freedom of a task: a set of links joined to the rest of the mechanism by exactly two
+/// passive spherical joints (an S-S rod), which spin about the line through the two ball centres
+/// without moving anything else. The loops leave that spin free; the solver holds it (the spin
+/// across `joint` stays at its start value: README "Idle freedoms") and carries on.
+struct IdleSpin {
+  int joint = -1;        ///< the spherical joint across which the spin is held
+  int other_joint = -1;  ///< the spherical joint at the rod's other end
+  std::vector<int> links;  ///< the links that spin (the rod), in index order
+  int column = -1;       ///< position in its group's unknowns of `joint`'s first variable
+};
+
 /// Loops that share unknowns are solved together.
 template <typename S> struct LoopGroupTpl {
   std::vector<int> loops;
@@ -54,16 +65,22 @@ template <typename S> struct LoopGroupTpl {
   std::vector<int> loop_tree_joints;
   /// loop_tree_joints x loops, row-major: the joint's sign in each loop (0: not in it).
   std::vector<int> loop_tree_sign;
+  /// The group's idle spins: each adds one row to J_u (after the loops' 6 each) that holds it.
+  std::vector<IdleSpin> idle_spins;
 
-  int rows() const { return 6 * static_cast<int>(loops.size()); }
+  int loopRows() const { return 6 * static_cast<int>(loops.size()); }
+  int rows() const { return loopRows() + static_cast<int>(idle_spins.size()); }
   int nu() const { return static_cast<int>(unknowns.size()); }
   int nd() const { return static_cast<int>(driven.size()); }
+  /// The dimension of the self-stresses of the loops' statics: loop rows beyond the rank of its
+  /// system, nu less one per idle spin (the moment about a rod's axis that no joint carries).
+  int staticsFreedoms() const { return std::max(loopRows() - nu() + static_cast<int>(idle_spins.size()), 0); }
 
   template <typename T> LoopGroupTpl<T> cast() const
   {
     return {loops,       unknowns,    driven,       unknown_rotations, driven_rotations,
             T(scale),    place_tree,  place_cut,    place_start,       place_after,
-            statics_sign, loop_tree_joints, loop_tree_sign};
+            statics_sign, loop_tree_joints, loop_tree_sign, idle_spins};
   }
 };
 
@@ -106,6 +123,12 @@ using Actuation = ActuationTpl<double>;
 using LoopGroup = LoopGroupTpl<double>;
 
 namespace detail {
+
+inline int indexInList(const std::vector<int>& v, int x)
+{
+  const auto it = std::find(v.begin(), v.end(), x);
+  return it == v.end() ? -1 : static_cast<int>(it - v.begin());
+}
 
 /// Driven variables from joint names; throws ModelError(Entity::Driven, i) for entry i.
 template <typename S>
@@ -336,6 +359,62 @@ template <typename S> void buildStaticsSigns(const ModelTpl<S>& model, Actuation
   }
 }
 
+/// The idle spins of the task (IdleSpin), found from the topology: the links are split into the
+/// parts that remain joined when the passive spherical joints are taken away; a part without the
+/// ground that is bounded by exactly two of them spins about the line through their centres
+/// without moving anything else. Each is added to the group of its joints' loops.
+template <typename S> void findIdleSpins(const ModelTpl<S>& model, ActuationTpl<S>& a)
+{
+  const auto nl = model.links.size();
+  const auto passiveSpherical = [&](const JointTpl<S>& j) {
+    return j.type == JointType::Spherical && !a.isDriven(j.var_first);
+  };
+  std::vector<int> part(nl, -1);
+  int parts = 0;
+  for (std::size_t start = 0; start < nl; ++start) {  // flood fill over the other joints
+    if (part[start] >= 0) continue;
+    std::vector<int> stack{static_cast<int>(start)};
+    part[start] = parts;
+    while (!stack.empty()) {
+      const auto& link = model.links[static_cast<std::size_t>(stack.back())];
+      stack.pop_back();
+      for (const auto* list : {&link.child_joints, &link.parent_joints})
+        for (int ji : *list) {
+          const auto& j = model.joints[static_cast<std::size_t>(ji)];
+          if (passiveSpherical(j)) continue;
+          for (int other : {j.parent, j.child})
+            if (part[static_cast<std::size_t>(other)] < 0) {
+              part[static_cast<std::size_t>(other)] = parts;
+              stack.push_back(other);
+            }
+        }
+    }
+    ++parts;
+  }
+  std::vector<std::vector<int>> bounds(static_cast<std::size_t>(parts));
+  for (int ji = 0; ji < model.njoints(); ++ji) {
+    const auto& j = model.joints[static_cast<std::size_t>(ji)];
+    const int pp = part[static_cast<std::size_t>(j.parent)], pc = part[static_cast<std::size_t>(j.child)];
+    if (!passiveSpherical(j) || pp == pc) continue;
+    bounds[static_cast<std::size_t>(pp)].push_back(ji);
+    bounds[static_cast<std::size_t>(pc)].push_back(ji);
+  }
+  for (int p = 0; p < parts; ++p) {
+    const auto& b = bounds[static_cast<std::size_t>(p)];
+    if (p == part[0] || b.size() != 2) continue;
+    IdleSpin spin;
+    spin.joint = b[0];
+    spin.other_joint = b[1];
+    for (std::size_t l = 0; l < nl; ++l)
+      if (part[l] == p) spin.links.push_back(static_cast<int>(l));
+    const auto& j = model.joints[static_cast<std::size_t>(spin.joint)];
+    if (j.loops.empty()) continue;  // in no loop: classifyVariables has refused it
+    auto& g = a.groups[static_cast<std::size_t>(a.loop_group[static_cast<std::size_t>(j.loops.front().first)])];
+    spin.column = indexInList(g.unknowns, j.var_first);
+    g.idle_spins.push_back(std::move(spin));
+  }
+}
+
 }  // namespace detail
 
 /// The task in which the variables of `driven_joints` (every variable of each: both of a
@@ -350,6 +429,7 @@ ActuationTpl<S> makeActuation(const ModelTpl<S>& model, const std::vector<std::s
   ActuationTpl<S> a;
   detail::classifyVariables(model, detail::drivenVariables(model, driven_joints), a);
   detail::buildGroups(model, a);
+  detail::findIdleSpins(model, a);
   detail::buildPlacementLists(model, a);
   detail::buildStaticsSigns(model, a);
   a.id = detail::newObjectId();

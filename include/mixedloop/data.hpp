@@ -86,8 +86,13 @@ template <typename S> struct GroupDataTpl {
   MatrixX Ju_last;
   MatrixX Ju_oriented;
   MatrixX gram;
+  /// Per idle spin (LoopGroupTpl::idle_spins), the unit vectors of its hold, set where a cold
+  /// step starts: e fixed in the frame after the spherical joint's rotation, normal to the rod,
+  /// and n fixed in the frame before it; the hold is (R e) . n = 0, R the joint's rotation.
+  std::vector<Vector3Tpl<S>> spin_e;
+  std::vector<Vector3Tpl<S>> spin_n;
 
-  GroupDataTpl(int rows, int nu, int nd)
+  GroupDataTpl(int rows, int nu, int nd, int idle_spins = 0)
       : Ju(MatrixX::Zero(rows, nu)),
         Jd(MatrixX::Zero(rows, nd)),
         rhs(VectorX::Zero(rows)),
@@ -106,7 +111,9 @@ template <typename S> struct GroupDataTpl {
         turns(VectorX::Zero(nu)),
         Ju_last(MatrixX::Zero(rows, nu)),
         Ju_oriented(MatrixX::Zero(rows, nu)),
-        gram(MatrixX::Zero(nu, nu))
+        gram(MatrixX::Zero(nu, nu)),
+        spin_e(static_cast<std::size_t>(idle_spins), Vector3Tpl<S>::UnitY()),
+        spin_n(static_cast<std::size_t>(idle_spins), Vector3Tpl<S>::UnitZ())
   {
   }
 };
@@ -220,10 +227,10 @@ template <typename S> struct DataTpl {
     statics.reserve(task->groups.size());
     reaction_freedom.assign(model.joints.size(), MatrixXTpl<S>::Zero(6, 0));
     for (const auto& g : task->groups) {
-      groups.emplace_back(g.rows(), g.nu(), g.nd());
+      groups.emplace_back(g.rows(), g.nu(), g.nd(), static_cast<int>(g.idle_spins.size()));
       groups.back().scale = g.scale;
       statics.emplace_back(g.nu(), static_cast<int>(g.loops.size()));
-      const int free = std::max(g.rows() - g.nu(), 0);
+      const int free = g.staticsFreedoms();
       for (int j : g.loop_tree_joints) reaction_freedom[static_cast<std::size_t>(j)].setZero(6, free);
       for (int j : g.place_cut) reaction_freedom[static_cast<std::size_t>(j)].setZero(6, free);
     }

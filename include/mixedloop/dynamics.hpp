@@ -355,7 +355,7 @@ void solveGroupStatics(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, Data
   // rows - nu wherever J_u has full column rank): the solution of A w = b that minimizes the
   // reactions' squared sum w^T H w + 2 g^T w. With H = L L^T, u = L^T w + L^-1 g and
   // Y = L^-1 A^T, that is the minimum-norm u of Y^T u = b + Y^T L^-1 g, then w = L^-T (u - L^-1 g).
-  const bool indeterminate = mg.nu() < mg.rows();
+  const bool indeterminate = mg.staticsFreedoms() > 0;
   if (indeterminate) {
     reactionQuadraticForm(mg, data, st, loop_size);
     if (nl == 1) {
@@ -482,12 +482,12 @@ void computeReactionFreedoms(const ModelTpl<S>& model, const ActuationTpl<S>& ta
   detail::checkTask("computeReactionFreedoms", model, task, data);
   for (std::size_t gi = 0; gi < task.groups.size(); ++gi) {
     const LoopGroupTpl<S>& mg = task.groups[gi];
-    if (!(mg.nu() < mg.rows())) continue;
+    if (mg.staticsFreedoms() == 0) continue;
     GroupStaticsTpl<S>& st = data.statics[gi];
     const int nl = static_cast<int>(mg.loops.size());
     const Eigen::Index rank = st.qr.rank(), reflectors = st.qr.hCoeffs().size();
-    // rows - nu columns (the Data's reaction_freedom); rank <= nu, so rank + k < rows.
-    for (Eigen::Index k = 0; k < mg.rows() - mg.nu(); ++k) {
+    // staticsFreedoms() columns (the Data's reaction_freedom): rank + k < the loop rows.
+    for (Eigen::Index k = 0; k < mg.staticsFreedoms(); ++k) {
       // Column rank + k of Q: a direction of Y's null space.
       st.self_stress.setZero();
       st.self_stress.coeffRef(rank + k) = S(1);

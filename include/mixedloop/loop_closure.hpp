@@ -148,13 +148,61 @@ template <typename V> int indexIn(const V& v, int x)
   return -1;
 }
 
-/// Fills g.Ju and g.Jd of group mg from data.oMi and data.axis.
+/// The hold of an idle spin (IdleSpin, GroupDataTpl::spin_e) in the base frame, at the placement
+/// in data: e carried by the spherical joint's rotation, n by its parent.
+template <typename S>
+void spinVectors(const ModelTpl<S>& model, const DataTpl<S>& data, const IdleSpin& spin, const Vector3Tpl<S>& e,
+                 const Vector3Tpl<S>& n, Vector3Tpl<S>& e0, Vector3Tpl<S>& n0)
+{
+  const auto& j = model.joints[static_cast<std::size_t>(spin.joint)];
+  e0 = data.oMj[static_cast<std::size_t>(spin.joint)].linear() * e;
+  n0 = data.oMi[static_cast<std::size_t>(j.parent)].linear() * (j.pre.linear() * n);
+}
+
+/// Sets the holds of group mg's idle spins at the placement in data (where a cold step starts):
+/// with u the direction from the joint's centre to the other ball's in the frame after the
+/// joint's rotation, e is the unit vector normal to u nearest that frame's axis least along u,
+/// and n = R (u x e) in the frame before it, so that the hold (R e) . n = 0 holds there and its
+/// gradient is the spin about u.
+template <typename S>
+void setSpinHolds(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, const DataTpl<S>& data, GroupDataTpl<S>& g)
+{
+  for (std::size_t k = 0; k < mg.idle_spins.size(); ++k) {
+    const IdleSpin& spin = mg.idle_spins[k];
+    const auto& j = model.joints[static_cast<std::size_t>(spin.joint)];
+    const TransformTpl<S>& after = data.oMj[static_cast<std::size_t>(spin.joint)];
+    const Vector3Tpl<S> d = data.oMj[static_cast<std::size_t>(spin.other_joint)].translation() - after.translation();
+    Vector3Tpl<S> u = after.linear().transpose() * d;
+    u = u.norm() > S(0) ? Vector3Tpl<S>(u.normalized()) : Vector3Tpl<S>::UnitX();
+    Eigen::Index axis = 0;
+    u.cwiseAbs().minCoeff(&axis);
+    Vector3Tpl<S> e = Vector3Tpl<S>::Unit(axis);
+    e = (e - e.dot(u) * u).normalized();
+    const Matrix3Tpl<S> before = data.oMi[static_cast<std::size_t>(j.parent)].linear() * j.pre.linear();
+    g.spin_e[k] = e;
+    g.spin_n[k] = before.transpose() * (after.linear() * u.cross(e));
+  }
+}
+
+/// Fills g.Ju and g.Jd of group mg from data.oMi and data.axis: the loops' rows, then one row
+/// per idle spin, the gradient of its hold (R e) . n over the joint's rotation, (e x R^T n) in
+/// the frame after it.
 template <typename S>
 void buildGroupJacobian(const ModelTpl<S>& model, const ActuationTpl<S>& task,
                         const LoopGroupTpl<S>& mg, const DataTpl<S>& data, GroupDataTpl<S>& g)
 {
   g.Ju.setZero();
   g.Jd.setZero();
+  for (std::size_t k = 0; k < mg.idle_spins.size(); ++k) {
+    const IdleSpin& spin = mg.idle_spins[k];
+    Vector3Tpl<S> e, n;
+    spinVectors(model, data, spin, g.spin_e[k], g.spin_n[k], e, n);
+    const Vector3Tpl<S> c = e.cross(n);
+    const int first = model.joints[static_cast<std::size_t>(spin.joint)].var_first;
+    for (int i = 0; i < 3; ++i)
+      g.Ju(mg.loopRows() + static_cast<Eigen::Index>(k), spin.column + i) =
+          c.dot(data.axis[static_cast<std::size_t>(first + i)].template tail<3>());
+  }
   for (std::size_t li = 0; li < mg.loops.size(); ++li) {
     const auto& loop = model.loops[static_cast<std::size_t>(mg.loops[li])];
     const TransformTpl<S> k_T_0 = data.oMi[static_cast<std::size_t>(loop.child_link)].inverse();
@@ -306,6 +354,11 @@ S evaluateGroup(const ModelTpl<S>& model, DataTpl<S>& data, const Eigen::MatrixB
     const int l = mg.loops[li];
     data.loops[static_cast<std::size_t>(l)].residual =
         loopResidual(model, data, model.loops[static_cast<std::size_t>(l)], g.scale, g, static_cast<int>(li));
+  }
+  for (std::size_t k = 0; k < mg.idle_spins.size(); ++k) {
+    Vector3Tpl<S> e, n;
+    spinVectors(model, data, mg.idle_spins[k], g.spin_e[k], g.spin_n[k], e, n);
+    g.rhs.coeffRef(mg.loopRows() + static_cast<Eigen::Index>(k)) = e.dot(n);
   }
   return g.rhs.norm();
 }
@@ -686,6 +739,10 @@ GroupStepTpl<S> assembleGroup(const ModelTpl<S>& model, const ActuationTpl<S>& t
 {
   GroupStepTpl<S> step;
   g.scale = mg.scale;
+  if (!mg.idle_spins.empty()) {  // held where the step starts
+    placeGroup(model, data, q, mg);
+    setSpinHolds(model, mg, data, g);
+  }
   bool converged = closeGroup(model, task, mg, data, g, q, false, settings, step.iterations);
   if (converged) {
     const S assembled = assembledScale(model, mg, data, mg.scale);
@@ -945,6 +1002,17 @@ void solveLoopAcceleration(const ModelTpl<S>& model, const ActuationTpl<S>& task
       bk.template head<3>() /= g.scale;
       detail::shiftToCutPoint(bk, Vector3Tpl<S>(loop.cut_point / g.scale));
       g.rhs.template segment<6>(6 * static_cast<Eigen::Index>(li)) = -bk;
+    }
+    // An idle spin's hold h = (R e) . n = w . (e x m) at the rate level, m = R^T n, w the
+    // joint's relative angular velocity; its second derivative adds w . (e x (w x m)).
+    for (std::size_t k = 0; k < mg.idle_spins.size(); ++k) {
+      const IdleSpin& spin = mg.idle_spins[k];
+      Vector3Tpl<S> e, n;
+      detail::spinVectors(model, data, spin, g.spin_e[k], g.spin_n[k], e, n);
+      const int first = model.joints[static_cast<std::size_t>(spin.joint)].var_first;
+      Vector3Tpl<S> w = Vector3Tpl<S>::Zero();
+      for (int i = 0; i < 3; ++i) w += data.axis[static_cast<std::size_t>(first + i)].template tail<3>() * qd[first + i];
+      g.rhs.coeffRef(mg.loopRows() + static_cast<Eigen::Index>(k)) = w.squaredNorm() * e.dot(n) - w.dot(n) * e.dot(w);
     }
     detail::solveGroupRates(model, mg, g, qdd, true);
   }

@@ -118,6 +118,7 @@ MobilityReport checkMobility(const ModelTpl<S>& model, const ActuationTpl<S>& ta
   for (int gi = 0; gi < static_cast<int>(task.groups.size()); ++gi) {
     const LoopGroupTpl<S>& mg = task.groups[static_cast<std::size_t>(gi)];
     GroupDataTpl<S>& g = data.groups[static_cast<std::size_t>(gi)];
+    detail::setSpinHolds(model, mg, data, g);  // their rows, at q
     detail::buildGroupJacobian(model, task, mg, data, g);
     const Eigen::Index nu = g.Ju.cols();
     MatrixXTpl<S> all(g.Ju.rows(), nu + g.Jd.cols());

@@ -7,6 +7,8 @@
 //   spherical joint against central differences along a motion on the rotation group;
 // - an RSUR spatial four-bar (cut at its revolute joint, and at its universal joint) against
 //   the closed form of its input-output equation |B - A| = b and its analytic derivatives;
+// - the RSSR (a ball at B), whose coupler's spin is an idle freedom: found from the topology,
+//   held, and the rocker against the same closed form;
 // - a spherical joint through a full turn about a tilted axis (as a cut joint, and as a tree
 //   joint with the revolute cut joint driven) against the closed form r = -theta n.
 
@@ -178,54 +180,113 @@ TEST_CASE("velocities and accelerations of a chain of universal and spherical jo
   }
 }
 
-TEST_CASE("an RSUR spatial four-bar follows the closed form of its input-output equation", "[joints][closed-form]")
+namespace {
+
+/// Follows the RSUR (or, `spherical_at_b`, the RSSR) through a full crank turn against the closed
+/// form of its input-output equation; returns the largest errors of the rocker pin.
+Vector3 followFourBar(bool cut_at_b, bool spherical_at_b)
 {
   const RsurGeometry g;
+  Robot r = rsurRobot(cut_at_b, spherical_at_b);
+  r.build();
+  const Model& m = r.model;
+  CHECK(m.joints[static_cast<std::size_t>(m.findJoint(cut_at_b ? "j3" : "j4"))].cut);
+  const Run run = rsurRun(r);
+  Data data(m, r.task);
+  VectorX q = run.q_start, qd = VectorX::Zero(m.nv()), qdd = qd;
+  const int rocker = m.findLink("rocker");
+  int branch = 0;
+  Vector3 worst = Vector3::Zero();
+  for (int step = 1; step <= run.steps; ++step) {
+    INFO("step " << step);
+    REQUIRE(runKinematics(r, run, step, data, q, qd, qdd));
+    const double theta = q[r.var("j1")], td = qd[r.var("j1")], tdd = qdd[r.var("j1")];
+    const PointState pin = pointState(m, data, rocker, Vector3::Zero());  // the rocker's frame is at B
+    const double phi = rockerAngle(g, pin.position);
+    if (step == 1) {  // the branch of the design pose
+      branch = std::abs(wrapAngle(rsurClosedForm(g, theta, 1).phi - phi)) <
+                       std::abs(wrapAngle(rsurClosedForm(g, theta, -1).phi - phi))
+                   ? 1
+                   : -1;
+      CHECK(std::abs(wrapAngle(phi - g.phi0)) < 1e-12);
+    }
+    const RsurClosedForm cf = rsurClosedForm(g, theta, branch);
+    const double phid = cf.d1 * td, phidd = cf.d2 * td * td + cf.d1 * tdd;
+    const Vector3 radial(0, std::cos(cf.phi), std::sin(cf.phi)), tangent(0, -std::sin(cf.phi), std::cos(cf.phi));
+    const Vector3 pos = g.rockerPin(cf.phi);
+    const Vector3 vel = g.c * tangent * phid;
+    const Vector3 acc = g.c * (tangent * phidd - radial * phid * phid);
+    CHECK((pin.position - pos).norm() < 1e-10);
+    CHECK((pin.velocity - vel).norm() < 1e-10);
+    CHECK((pin.acceleration - acc).norm() < 1e-10);
+    CHECK(std::abs((pin.position - g.crankPin(theta)).norm() - g.coupler()) < 1e-12);
+    // The rocker turns about ground x.
+    CHECK((angularVelocity(data, rocker) - Vector3(phid, 0, 0)).norm() < 1e-10);
+    CHECK((angularAcceleration(data, rocker) - Vector3(phidd, 0, 0)).norm() < 1e-10);
+    worst = worst.cwiseMax(Vector3((pin.position - pos).norm(), (pin.velocity - vel).norm(),
+                                   (pin.acceleration - acc).norm()));
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("an RSUR spatial four-bar follows the closed form of its input-output equation", "[joints][closed-form]")
+{
   for (bool cut_at_universal : {false, true}) {
     INFO((cut_at_universal ? "cut at the universal joint" : "cut at the rocker's revolute joint"));
-    Robot r = rsurRobot(cut_at_universal);
+    const Vector3 worst = followFourBar(cut_at_universal, false);
+    WARN("RSUR " << (cut_at_universal ? "cut at U" : "cut at R") << ": largest error of the rocker pin: position "
+                 << worst[0] << ", velocity " << worst[1] << ", acceleration " << worst[2]);
+  }
+}
+
+TEST_CASE("an RSSR spatial four-bar: the coupler's spin is an idle freedom, held, and the rest follows the "
+          "closed form of its input-output equation",
+          "[joints][closed-form][idle]")
+{
+  for (bool cut_at_spherical : {false, true}) {
+    INFO((cut_at_spherical ? "cut at the spherical joint B" : "cut at the rocker's revolute joint"));
+    Robot r = rsurRobot(cut_at_spherical, true);
     r.build();
     const Model& m = r.model;
-    CHECK(m.joints[static_cast<std::size_t>(m.findJoint(cut_at_universal ? "j3" : "j4"))].cut);
-    const Run run = rsurRun(r);
-    Data data(m, r.task);
-    VectorX q = run.q_start, qd = VectorX::Zero(m.nv()), qdd = qd;
-    const int rocker = m.findLink("rocker");
-    int branch = 0;
-    double worst_q = 0, worst_v = 0, worst_a = 0;
-    for (int step = 1; step <= run.steps; ++step) {
-      INFO("step " << step);
-      REQUIRE(runKinematics(r, run, step, data, q, qd, qdd));
-      const double theta = q[r.var("j1")], td = qd[r.var("j1")], tdd = qdd[r.var("j1")];
-      const PointState pin = pointState(m, data, rocker, Vector3::Zero());  // the rocker's frame is at B
-      const double phi = rockerAngle(g, pin.position);
-      if (step == 1) {  // the branch of the design pose
-        branch = std::abs(wrapAngle(rsurClosedForm(g, theta, 1).phi - phi)) <
-                         std::abs(wrapAngle(rsurClosedForm(g, theta, -1).phi - phi))
-                     ? 1
-                     : -1;
-        CHECK(std::abs(wrapAngle(phi - g.phi0)) < 1e-12);
-      }
-      const RsurClosedForm cf = rsurClosedForm(g, theta, branch);
-      const double phid = cf.d1 * td, phidd = cf.d2 * td * td + cf.d1 * tdd;
-      const Vector3 radial(0, std::cos(cf.phi), std::sin(cf.phi)), tangent(0, -std::sin(cf.phi), std::cos(cf.phi));
-      const Vector3 pos = g.rockerPin(cf.phi);
-      const Vector3 vel = g.c * tangent * phid;
-      const Vector3 acc = g.c * (tangent * phidd - radial * phid * phid);
-      CHECK((pin.position - pos).norm() < 1e-10);
-      CHECK((pin.velocity - vel).norm() < 1e-10);
-      CHECK((pin.acceleration - acc).norm() < 1e-10);
-      CHECK(std::abs((pin.position - g.crankPin(theta)).norm() - g.coupler()) < 1e-12);
-      // The rocker turns about ground x.
-      CHECK((angularVelocity(data, rocker) - Vector3(phid, 0, 0)).norm() < 1e-10);
-      CHECK((angularAcceleration(data, rocker) - Vector3(phidd, 0, 0)).norm() < 1e-10);
-      worst_q = std::max(worst_q, (pin.position - pos).norm());
-      worst_v = std::max(worst_v, (pin.velocity - vel).norm());
-      worst_a = std::max(worst_a, (pin.acceleration - acc).norm());
-    }
-    WARN("RSUR " << (cut_at_universal ? "cut at U" : "cut at R") << ": largest error of the rocker pin: position "
-                 << worst_q << ", velocity " << worst_v << ", acceleration " << worst_a);
+    REQUIRE(r.task.groups.size() == 1);
+    const auto& spins = r.task.groups[0].idle_spins;
+    REQUIRE(spins.size() == 1);
+    CHECK(spins[0].links == std::vector<int>{m.findLink("coupler")});
+    CHECK(((spins[0].joint == m.findJoint("j2") && spins[0].other_joint == m.findJoint("j3")) ||
+           (spins[0].joint == m.findJoint("j3") && spins[0].other_joint == m.findJoint("j2"))));
+    // The idle spin is not an under-determined loop: J_u with the hold's row has full rank.
+    const MobilityReport mobility = checkMobility(m, r.task, VectorX(VectorX::Zero(m.nv())));
+    CHECK(mobility.kind == MobilityReport::Kind::Ok);
+    const Vector3 worst = followFourBar(cut_at_spherical, true);
+    WARN("RSSR " << (cut_at_spherical ? "cut at S" : "cut at R") << ": largest error of the rocker pin: position "
+                 << worst[0] << ", velocity " << worst[1] << ", acceleration " << worst[2]);
   }
+}
+
+TEST_CASE("an idle spin is the part bounded by two passive balls, whatever it carries; a universal joint "
+          "or a driven ball leaves none",
+          "[joints][idle]")
+{
+  Robot rsur = rsurRobot(false, false);
+  rsur.build();
+  CHECK(rsur.task.groups[0].idle_spins.empty());
+  // A link hung from the RSSR's coupler by a driven revolute joint spins with it: one idle spin
+  // of two links.
+  Robot hung = rsurRobot(false, true);
+  hung.link("hung", inertia(0.2, Vector3(0.1, 0, 0), 0, 0.001, 0.001));
+  hung.originAxis("jh", JointType::Revolute, "coupler", "hung", Vector3(0.2, 0, 0), Vector3::Zero(), Vector3::UnitX());
+  hung.driven.push_back("jh");
+  hung.build();
+  const Model& m = hung.model;
+  REQUIRE(hung.task.groups[0].idle_spins.size() == 1);
+  CHECK(hung.task.groups[0].idle_spins[0].links == std::vector<int>{m.findLink("coupler"), m.findLink("hung")});
+  // Driving the ball at A fixes the coupler's rotation: nothing is idle.
+  Robot driven = rsurRobot(false, true);
+  driven.driven.push_back("j2");
+  driven.build();
+  CHECK(driven.task.groups[0].idle_spins.empty());
 }
 
 TEST_CASE("a spherical joint turns a full turn about a tilted axis without loss of accuracy", "[joints][closed-form]")

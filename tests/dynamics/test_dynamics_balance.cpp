@@ -8,7 +8,8 @@
 // - power: sum(effort * qd) + the power of the loads against the rate of change of kinetic plus
 //   potential energy, taken by a five-point central difference of the energy along the motion
 //   (the loops closed again at t +- h, t +- 2h).
-// The RSUR four-bar (spherical and universal joints, cut two ways) is among them.
+// The RSUR four-bar (spherical and universal joints, cut two ways) and the RSSR (two balls on a
+// thin coupler rod, an idle spin) are among them.
 // Passive joints' efforts are zero to rounding (a passive spherical joint's whole moment about its
 // origin); staticIndeterminacy names fz, mx, my for planar
 // loops in z = const and nothing for the statically determinate spatial loop.
@@ -88,6 +89,16 @@ std::vector<Example> examples()
   for (bool cut_at_universal : {false, true}) {
     Example e{cut_at_universal ? "RSUR four-bar cut at its universal joint" : "RSUR four-bar (spherical, universal joints)",
               rsurRobot(cut_at_universal), {}};
+    e.robot.build();
+    e.run = rsurRun(e.robot);
+    e.determinate = true;
+    out.push_back(std::move(e));
+  }
+  for (bool cut_at_spherical : {false, true}) {
+    // The coupler between two balls spins idly (held by the solver): a thin rod, so that no joint
+    // need carry a moment about its axis.
+    Example e{cut_at_spherical ? "RSSR four-bar cut at a spherical joint" : "RSSR four-bar (an idle spin)",
+              rsurRobot(cut_at_spherical, true), {}};
     e.robot.build();
     e.run = rsurRun(e.robot);
     e.determinate = true;

@@ -486,7 +486,10 @@ struct RsurGeometry {
   }
 };
 
-inline Robot rsurRobot(bool cut_at_universal)
+/// With `spherical_at_b`, the RSSR: a spherical joint at B instead of the universal joint, and
+/// the coupler a thin rod (its mass on A-B, no moment of inertia about it), which spins about AB
+/// without moving anything else (an idle spin, held by the solver).
+inline Robot rsurRobot(bool cut_at_universal, bool spherical_at_b = false)
 {
   const RsurGeometry g;
   const double b = g.coupler();
@@ -498,23 +501,30 @@ inline Robot rsurRobot(bool cut_at_universal)
   const Vector3 u_r = rc.transpose() * Vector3::UnitX();  // the rocker's axis in its frame
   Robot r;
   r.link("crank", inertia(0.8, Vector3(0.15, 0.02, 0.01), 0.002, 0.01, 0.011, 0.0003, -0.0002, 0.0001));
-  r.link("coupler", inertia(1.5, Vector3(0.45, 0.03, -0.02), 0.004, 0.09, 0.092, 0.001, 0.0005, -0.0004));
+  if (spherical_at_b)
+    r.link("coupler", inertia(1.5, Vector3(0.45, 0, 0), 0, 0.09, 0.09));
+  else
+    r.link("coupler", inertia(1.5, Vector3(0.45, 0.03, -0.02), 0.004, 0.09, 0.092, 0.001, 0.0005, -0.0004));
+  const JointType at_b = spherical_at_b ? JointType::Spherical : JointType::Universal;
   r.link("rocker", inertia(1.1, Vector3(0.01, 0.2, -0.05), 0.03, 0.01, 0.031, -0.0006, 0.0002, 0.0009));
   const Vector3 zero = Vector3::Zero();
   r.originAxis("j1", JointType::Revolute, "ground", "crank", zero, zero, Vector3::UnitZ());
   r.originAxis("j2", JointType::Spherical, "crank", "coupler", Vector3(g.a, 0, 0), rpy_c, Vector3::UnitZ());
   if (cut_at_universal) {
     r.originAxis("j4", JointType::Revolute, "ground", "rocker", g.b0, rpy_c, u_r, p_r, zero);
-    r.originAxis("j3", JointType::Universal, "coupler", "rocker", Vector3(b, 0, 0), zero, Vector3::UnitY(), zero,
+    r.originAxis("j3", at_b, "coupler", "rocker", Vector3(b, 0, 0), zero, Vector3::UnitY(), zero,
                  zero, Vector3::UnitZ());
   } else {
-    r.originAxis("j3", JointType::Universal, "coupler", "rocker", Vector3(b, 0, 0), zero, Vector3::UnitY(), zero,
+    r.originAxis("j3", at_b, "coupler", "rocker", Vector3(b, 0, 0), zero, Vector3::UnitY(), zero,
                  zero, Vector3::UnitZ());
     r.originAxis("j4", JointType::Revolute, "rocker", "ground", p_r, zero, u_r, g.b0, rpy_c);
   }
   r.driven = {"j1"};
   r.builder.setGravity(Vector3(0.0, 0.0, -9.81));
-  r.load("coupler", Vector3(0.5, 0.02, 0.01), Vector3(1.0, -2.0, 3.0), Vector3(0.2, 0.1, -0.3));
+  if (spherical_at_b)  // a force through the rod's axis: two balls carry no moment about it
+    r.load("coupler", Vector3(0.5, 0, 0), Vector3(1.0, -2.0, 3.0), Vector3::Zero());
+  else
+    r.load("coupler", Vector3(0.5, 0.02, 0.01), Vector3(1.0, -2.0, 3.0), Vector3(0.2, 0.1, -0.3));
   return r;
 }
 
