@@ -857,6 +857,27 @@ std::string assemblyText(const detail::RunParts& run, const detail::StartPose& s
   return s.str();
 }
 
+/// The task's idle spins (IdleSpin), one a line after their count; nothing when there are none.
+std::string idleSpinsText(const Model& m, const Actuation& a)
+{
+  std::vector<const IdleSpin*> spins;
+  for (const auto& g : a.groups)
+    for (const auto& spin : g.idle_spins) spins.push_back(&spin);
+  if (spins.empty()) return "";
+  std::ostringstream s;
+  s << "idle spins: " << spins.size()
+    << " (free spins that move nothing else; each held at its start value with zero rate)\n";
+  for (const IdleSpin* spin : spins) {
+    std::vector<std::string> links;
+    for (int l : spin->links) links.push_back(quoted(m.links[static_cast<std::size_t>(l)].name));
+    s << "  " << list(links) << " about the line through spherical joints "
+      << quoted(m.joints[static_cast<std::size_t>(spin->joint)].name) << " and "
+      << quoted(m.joints[static_cast<std::size_t>(spin->other_joint)].name) << " (held across "
+      << quoted(m.joints[static_cast<std::size_t>(spin->joint)].name) << ")\n";
+  }
+  return s.str();
+}
+
 }  // namespace
 
 std::string describeTopology(const RunConfig& config)
@@ -899,6 +920,7 @@ std::string describeTopology(const RunConfig& config)
     << ")\n";
   s << "unknown variables: " << a.unknown_variables.size() << " ("
     << variables(m, a.unknown_variables) << ")\n";
+  s << idleSpinsText(m, a);
   // Degrees of freedom: the variables less the independent loop constraints at the start.
   Data data(m, a);
   VectorX q(m.nv()), qd(m.nv()), qdd(m.nv());

@@ -8,14 +8,16 @@
 // - power: sum(effort * qd) + the power of the loads against the rate of change of kinetic plus
 //   potential energy, taken by a five-point central difference of the energy along the motion
 //   (the loops closed again at t +- h, t +- 2h).
-// The RSUR four-bar (spherical and universal joints, cut two ways) and the RSSR (two balls on a
-// thin coupler rod, an idle spin) are among them.
+// The RSUR four-bar (spherical and universal joints, cut two ways), the RSSR (two balls on a thin
+// coupler rod, an idle spin), 6-UPS and 6-SPS Gough-Stewart platforms, a delta robot and a leg
+// driven through an S-S rod (balls, or three revolute joints each) are among them.
 // Passive joints' efforts are zero to rounding (a passive spherical joint's whole moment about its
 // origin); staticIndeterminacy names fz, mx, my for planar
 // loops in z = const and nothing for the statically determinate spatial loop.
 
 #include "catch.hpp"
 #include "support/dynamics_reference.hpp"
+#include "support/parallel_models.hpp"
 
 #include <algorithm>
 #include <set>
@@ -101,6 +103,29 @@ std::vector<Example> examples()
               rsurRobot(cut_at_spherical, true), {}};
     e.robot.build();
     e.run = rsurRun(e.robot);
+    e.determinate = true;
+    out.push_back(std::move(e));
+  }
+  for (bool sps : {false, true}) {
+    Example e{sps ? "6-SPS Gough-Stewart platform (six idle spins)" : "6-UPS Gough-Stewart platform",
+              stewartRobot(sps), {}};
+    e.robot.build();
+    e.run = stewartRun(e.robot);
+    e.determinate = true;
+    out.push_back(std::move(e));
+  }
+  {
+    Example e{"delta robot (six idle rod spins)", deltaRobot(), {}};
+    e.robot.build();
+    e.run = deltaRun(e.robot);
+    e.determinate = true;
+    out.push_back(std::move(e));
+  }
+  for (bool three_revolute : {false, true}) {
+    Example e{three_revolute ? "leg with an S-S rod of revolute joints" : "leg with an S-S rod (an idle spin)",
+              ssLegRobot(three_revolute), {}};
+    e.robot.build();
+    e.run = ssLegRun(e.robot);
     e.determinate = true;
     out.push_back(std::move(e));
   }

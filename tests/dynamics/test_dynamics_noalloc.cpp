@@ -18,7 +18,7 @@ void noteEigenAssert() { ++g_eigen_asserts; }
 #define eigen_assert(x) ((x) ? static_cast<void>(0) : noteEigenAssert())
 
 #include "catch.hpp"
-#include "support/dynamics_models.hpp"
+#include "support/parallel_models.hpp"
 
 using namespace mixedloop;
 using namespace mixedloop::test::dyn;
@@ -135,6 +135,18 @@ TEST_CASE("computeDynamics allocates nothing per step")
     Case c{"RSUR four-bar (spherical and universal joints)", rsurRobot(false), {}};
     c.robot.build();
     c.run = rsurRun(c.robot);
+    cases.push_back(std::move(c));
+  }
+  {
+    Case c{"RSSR four-bar (an idle spin)", rsurRobot(false, true), {}};
+    c.robot.build();
+    c.run = rsurRun(c.robot);
+    cases.push_back(std::move(c));
+  }
+  {
+    Case c{"6-SPS Gough-Stewart platform (six idle spins)", stewartRobot(true), {}};
+    c.robot.build();
+    c.run = stewartRun(c.robot);
     cases.push_back(std::move(c));
   }
   {
