@@ -4,14 +4,17 @@
 // after resetWarmStart; the starts are the caller's estimates, then a deterministic
 // low-discrepancy (Halton) set over the unknowns: angles in [-pi, pi), lengths in [-2 L, 2 L)
 // with L the group's length scale. The closed poses are deduplicated (angles modulo 2 pi,
-// lengths relative to L) and ordered lexicographically by their unknowns (angles wrapped to
-// [-pi, pi)), so that a branch index does not depend on the estimates. A query: not on the hot
+// lengths relative to L, idle spins left out: detail::branchCoordinates) and ordered
+// lexicographically by those coordinates (angles wrapped to [-pi, pi)), so that a branch index
+// does not depend on the estimates. A query: not on the hot
 // path (allocates); the Data is a workspace and is left neither warm nor closed at a branch.
 
 #include <mixedloop/loop_closure.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numeric>
 #include <vector>
 
 namespace mixedloop {
@@ -136,6 +139,49 @@ S largestGroupResidual(const ActuationTpl<S>& task, const DataTpl<S>& data, int&
   return worst < S(0) ? S(0) : worst;
 }
 
+/// A closed pose's coordinates for telling branches apart, and which are angles (compared modulo
+/// 2 pi): each unknown (lengths over L), except that the ball joints of an idle spin give, in
+/// place of their rotation vectors, the direction of the rod in the frame of the joint's side
+/// that does not spin: the spin leaves it alone, so that poses that differ by spins alone are one
+/// branch. Reads the placements of the pose in data.
+template <typename S>
+void branchCoordinates(const ModelTpl<S>& model, const ActuationTpl<S>& task, const DataTpl<S>& data,
+                       const VectorXTpl<S>& x, const std::vector<S>& scale, std::vector<S>& out,
+                       std::vector<char>& angle)
+{
+  out.clear();
+  angle.clear();
+  std::vector<const IdleSpin*> spin_of(model.joints.size(), nullptr);
+  for (const auto& g : task.groups)
+    for (const auto& spin : g.idle_spins) {
+      spin_of[static_cast<std::size_t>(spin.joint)] = &spin;
+      spin_of[static_cast<std::size_t>(spin.other_joint)] = &spin;
+    }
+  for (int v : task.unknown_variables) {
+    const Variable& var = model.variables[static_cast<std::size_t>(v)];
+    const IdleSpin* spin = spin_of[static_cast<std::size_t>(var.joint)];
+    if (!spin) {
+      out.push_back(var.kind == VariableKind::Theta || var.kind == VariableKind::Rotation
+                        ? S(x[v]) : S(x[v]) / scale[static_cast<std::size_t>(v)]);
+      angle.push_back(var.kind == VariableKind::Theta);
+      continue;
+    }
+    if (var.index != 0) continue;
+    const int j = var.joint, other = j == spin->joint ? spin->other_joint : spin->joint;
+    const auto& jt = model.joints[static_cast<std::size_t>(j)];
+    const Vector3Tpl<S> d = data.oMj[static_cast<std::size_t>(other)].translation() - data.oMj[static_cast<std::size_t>(j)].translation();
+    const bool child_spins = std::find(spin->links.begin(), spin->links.end(), jt.child) != spin->links.end();
+    const Matrix3Tpl<S> frame = child_spins
+                                    ? Matrix3Tpl<S>(data.oMi[static_cast<std::size_t>(jt.parent)].linear() * jt.pre.linear())
+                                    : Matrix3Tpl<S>(data.oMj[static_cast<std::size_t>(j)].linear());
+    const Vector3Tpl<S> u = frame.transpose() * d / std::max(d.norm(), std::numeric_limits<S>::min());
+    for (int k = 0; k < 3; ++k) {
+      out.push_back(u[k]);
+      angle.push_back(0);
+    }
+  }
+}
+
 }  // namespace detail
 
 /// Distance of pose a from pose b over the unknowns of `task` for which `use` is true (all when
@@ -177,6 +223,9 @@ AssemblyResultTpl<S> findAssemblies(const ModelTpl<S>& model, const ActuationTpl
   const S pi = S(3.14159265358979323846);
   const S bound = std::max(settings.tolerance, S(options.residual_bound));
   VectorXTpl<S> x = q;
+  std::vector<std::vector<S>> known;  // branchCoordinates of each pose found
+  std::vector<S> coordinates;
+  std::vector<char> angle;
   const int last = nu == 0 ? 0 : options.max_starts;  // nothing to sample without unknowns
   for (int k = 0; k <= last; ++k) {
     x = q;
@@ -202,15 +251,18 @@ AssemblyResultTpl<S> findAssemblies(const ModelTpl<S>& model, const ActuationTpl
     if (!(worst <= bound) || !x.allFinite()) continue;
     for (int v : task.unknown_variables)
       if (model.variables[static_cast<std::size_t>(v)].kind == VariableKind::Theta) x[v] = detail::wrapAngle(x[v]);
+    detail::branchCoordinates(model, task, data, x, scale, coordinates, angle);
     bool seen = false;
-    for (const auto& p : out.poses) {
+    for (const auto& p : known) {
       bool same = true;
-      for (int v : task.unknown_variables)
-        same = same && std::abs(detail::unknownDifference(model, scale, v, S(x[v]), S(p.q[v]))) <=
-                           S(options.same_tolerance);
+      for (std::size_t i = 0; i < p.size() && same; ++i) {
+        const S d = angle[i] ? detail::wrapAngle(S(coordinates[i] - p[i])) : S(coordinates[i] - p[i]);
+        same = std::abs(d) <= S(options.same_tolerance);
+      }
       if ((seen = same)) break;
     }
     if (seen) continue;
+    known.push_back(coordinates);
     AssemblyPoseTpl<S> pose;
     pose.q = x;
     pose.sigma_min = std::numeric_limits<S>::infinity();
@@ -220,19 +272,20 @@ AssemblyResultTpl<S> findAssemblies(const ModelTpl<S>& model, const ActuationTpl
     out.poses.push_back(pose);
   }
   resetWarmStart(data);
-  // Branch order: lexicographic over the unknowns (variable order), angles wrapped, lengths / L;
-  // poses closer than the tolerance in an unknown compare equal there.
+  // Branch order: lexicographic over the branch coordinates (angles wrapped, lengths / L, an idle
+  // rod's directions); poses closer than the tolerance in a coordinate compare equal there.
   const S tol = S(options.same_tolerance);
-  std::sort(out.poses.begin(), out.poses.end(), [&](const AssemblyPoseTpl<S>& a, const AssemblyPoseTpl<S>& b) {
-    for (int v : task.unknown_variables) {
-      const S sa = isAngle(model.variables[static_cast<std::size_t>(v)].kind)
-                       ? S(a.q[v]) : S(a.q[v]) / scale[static_cast<std::size_t>(v)];
-      const S sb = isAngle(model.variables[static_cast<std::size_t>(v)].kind)
-                       ? S(b.q[v]) : S(b.q[v]) / scale[static_cast<std::size_t>(v)];
-      if (std::abs(sa - sb) > tol) return sa < sb;
-    }
+  std::vector<std::size_t> order(out.poses.size());
+  std::iota(order.begin(), order.end(), std::size_t(0));
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    for (std::size_t i = 0; i < known[a].size(); ++i)
+      if (std::abs(known[a][i] - known[b][i]) > tol) return known[a][i] < known[b][i];
     return false;
   });
+  std::vector<AssemblyPoseTpl<S>> sorted;
+  sorted.reserve(order.size());
+  for (std::size_t i : order) sorted.push_back(out.poses[i]);
+  out.poses = std::move(sorted);
   return out;
 }
 

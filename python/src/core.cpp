@@ -482,6 +482,23 @@ NB_MODULE(_core, m)
             return g;
           },
           "The loops of each group, by loop index.")
+      .def_prop_ro(
+          "idle_spins",
+          [](const Actuation& a) {
+            std::vector<nb::dict> out;
+            for (const auto& g : a.groups)
+              for (const auto& spin : g.idle_spins) {
+                nb::dict d;
+                d["joint"] = spin.joint;
+                d["other_joint"] = spin.other_joint;
+                d["links"] = spin.links;
+                out.push_back(d);
+              }
+            return out;
+          },
+          "The idle spins (a part between two passive spherical joints turning about their line, "
+          "held by the solver; README \"Idle freedoms\"): per spin, the joint index it is held "
+          "across, the other ball's, and the indices of the links that spin.")
       .def("is_driven", [](const Actuation& a, int v) {
         detail::checkIndex("Actuation.is_driven", "variable", v, static_cast<long long>(a.driven_index.size()));
         return a.isDriven(v);

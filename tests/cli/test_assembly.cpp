@@ -386,3 +386,42 @@ TEST_CASE("following the mobility advice gives a determined loop")
     }
   }
 }
+
+TEST_CASE("a 6-SPS Gough-Stewart platform: mlrobot check names its six idle leg spins, and poses that differ by "
+          "spins alone are one branch")
+{
+  const std::string path = std::string(MIXEDLOOP_SOURCE_DIR) + "/data/examples/stewart_sps.json";
+  const auto r = mlrobot({"check", path}, "check_stewart");
+  REQUIRE(r.exit_code == 0);
+  CHECK(has(r.out, "idle spins: 6 ("));
+  for (int i = 1; i <= 6; ++i) {
+    const std::string n = std::to_string(i);
+    CHECK(has(r.out, "  'cylinder" + n + "', 'piston" + n + "' about the line through spherical joints 'base" + n +
+                         "' and 'top" + n + "'"));
+  }
+  CHECK(has(r.out, "mobility at step 1: ok"));
+  // Every branch is another platform pose (a spin moves no platform), and the estimates' branch
+  // is the design pose.
+  const RunConfig c = loadRunConfig(path);
+  const AssemblyResult a = branchesOf(c);
+  REQUIRE(a.poses.size() >= 2);
+  CHECK(listedBranches(r.out).size() == a.poses.size());
+  Data d(c.model);
+  const int platform = c.model.findLink("platform");
+  std::vector<Eigen::Isometry3d> poses;
+  for (const auto& p : a.poses) {
+    updatePlacements(c.model, d, p.q);
+    poses.push_back(d.oMi[static_cast<std::size_t>(platform)]);
+  }
+  double closest = 1e300, home = 1e300;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    home = std::min(home, (poses[i].translation() - Eigen::Vector3d(0, 0, 0.9)).norm() +
+                              (poses[i].linear() - Eigen::Matrix3d::Identity()).norm());
+    for (std::size_t k = 0; k < i; ++k)
+      closest = std::min(closest, (poses[i].translation() - poses[k].translation()).norm() +
+                                      (poses[i].linear() - poses[k].linear()).norm());
+  }
+  CHECK(home < 1e-9);
+  CHECK(closest > 1e-3);
+  std::printf("6-SPS Stewart platform: %zu branches, platform poses at least %.3g apart\n", a.poses.size(), closest);
+}

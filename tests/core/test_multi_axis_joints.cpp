@@ -296,9 +296,13 @@ TEST_CASE("a spherical joint turns a full turn about a tilted axis without loss 
   // origin, closed by the driven revolute cut joint about n. Either way the spherical joint turns
   // by theta about n: r = -theta n (wrapped to an angle of at most pi), qd = -theta' n, qdd =
   // -theta'' n in the frame after its rotation (n is on the axis, so the same there).
+  // Steps of 5 degrees land on the half turn; steps of 5.5 degrees cross it between two steps,
+  // where the rotation vector flips to its antipode (the correction is measured on the rotation
+  // group, so that the flip is no jump: no substeps either way).
   const Vector3 n = Vector3(1, 2, 2) / 3;
+  for (double increment : {5.0, 5.5})
   for (bool spherical_cut : {true, false}) {
-    INFO((spherical_cut ? "spherical cut joint" : "spherical tree joint"));
+    INFO((spherical_cut ? "spherical cut joint" : "spherical tree joint") << ", steps of " << increment << " degrees");
     Robot r;
     r.link("L", inertia(2.0, Vector3(0.3, -0.1, 0.2), 0.05, 0.04, 0.06, 0.004, -0.002, 0.003));
     const Vector3 zero = Vector3::Zero();
@@ -314,8 +318,8 @@ TEST_CASE("a spherical joint turns a full turn about a tilted axis without loss 
     r.build();
     const Model& m = r.model;
     Run run;
-    run.steps = 73;
-    run.driven.push_back({r.var("R"), 0.0, 5 * kDeg, 0.9, -0.4});
+    run.steps = static_cast<int>(std::ceil(360 / increment)) + 1;
+    run.driven.push_back({r.var("R"), 0.0, increment * kDeg, 0.9, -0.4});
     run.q_start = VectorX::Zero(m.nv());
     Data data(m, r.task);
     VectorX q = run.q_start, qd = VectorX::Zero(m.nv()), qdd = qd;

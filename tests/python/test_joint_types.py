@@ -39,3 +39,14 @@ def test_run_gives_an_effort_per_variable():
     assert np.all(np.isnan(values[:, universal, e3])) and np.all(np.isnan(values[:, revolute, e2]))
     # A passive spherical joint: no effort about any of its axes.
     assert np.max(np.abs(values[:, spherical, e2:e3 + 1])) < 1e-12
+
+
+def test_idle_spins_of_a_stewart_platform():
+    """The 6-SPS platform's six leg spins, as mlrobot check names them (tests/cli/test_assembly)."""
+    config = ml.load_config(str(REPO / "data" / "examples" / "stewart_sps.json"))
+    model, spins = config.model, config.actuation.idle_spins
+    assert len(spins) == 6
+    for i, spin in enumerate(spins, start=1):
+        assert model.joint_names[spin["joint"]] == f"base{i}"
+        assert model.joint_names[spin["other_joint"]] == f"top{i}"
+        assert [model.link_names[l] for l in spin["links"]] == [f"cylinder{i}", f"piston{i}"]
