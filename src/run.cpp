@@ -3,6 +3,7 @@
 #include <mixedloop/io.hpp>
 #include <mixedloop/run_arrays.hpp>
 #include <mixedloop/tables.hpp>
+#include <mixedloop/warnings.hpp>
 
 #include "run_loop.hpp"
 
@@ -622,6 +623,59 @@ std::string startText(const RunParts& run, const StartPose& sp)
   return "ok";
 }
 
+/// Warnings for the idle spins whose part needs a moment about its line at pose q: two balls carry
+/// none, so that the hold supplies it (README "Idle freedoms"): a link whose centre of mass is
+/// off the line or that has a moment of inertia about it, a load with a moment about it.
+void warnUnbalancedSpins(const RunConfig& config, const VectorX& q)
+{
+  const Model& m = config.model;
+  Data d(m);
+  updatePlacements(m, d, q);
+  for (const auto& g : config.actuation.groups)
+    for (const IdleSpin& spin : g.idle_spins) {
+      const Vector3 a = d.oMj[static_cast<std::size_t>(spin.joint)].translation();
+      const Vector3 b = d.oMj[static_cast<std::size_t>(spin.other_joint)].translation();
+      const double len = (b - a).norm();
+      if (!(len > 0)) continue;
+      const Vector3 u = (b - a) / len;
+      std::vector<std::string> why;
+      for (int l : spin.links) {
+        const auto& link = m.links[static_cast<std::size_t>(l)];
+        const Inertia& in = link.inertia;
+        if (!(in.mass > 0)) continue;
+        const Transform& f = d.oMi[static_cast<std::size_t>(l)];
+        const double off = (f * in.com - a).cross(u).norm();
+        const double axial = u.dot(f.linear() * in.inertia * f.linear().transpose() * u);
+        std::ostringstream s;
+        if (off > 1e-9 * len) s << "the centre of mass of " << quoted(link.name) << " is " << off << " off it";
+        if (axial > 1e-9 * std::max(in.inertia.trace(), in.mass * len * len))
+          s << (off > 1e-9 * len ? ", and " : "") << quoted(link.name) << " has a moment of inertia " << axial
+            << " about it";
+        if (!s.str().empty()) why.push_back(s.str());
+      }
+      for (std::size_t k = 0; k < config.loads.size(); ++k) {
+        const Load& load = config.loads[k];
+        if (std::find(spin.links.begin(), spin.links.end(), load.link) == spin.links.end()) continue;
+        const Transform& f = d.oMi[static_cast<std::size_t>(load.link)];
+        const Matrix3 r = load.in_link_frame ? f.linear() : Matrix3(Matrix3::Identity());
+        const double moment = u.dot((f * load.point - a).cross(r * load.force) + r * load.moment);
+        const double size = (r * load.force).norm() * len + load.moment.norm();
+        if (std::abs(moment) > 1e-9 * std::max(size, 1e-300))
+          why.push_back("load " + std::to_string(k + 1) + " has a moment " + std::to_string(moment) + " about it");
+      }
+      if (why.empty()) continue;
+      std::string names;
+      for (int l : spin.links) names += (names.empty() ? "" : ", ") + quoted(m.links[static_cast<std::size_t>(l)].name);
+      std::string reasons;
+      for (const auto& w : why) reasons += (reasons.empty() ? "" : "; ") + w;
+      detail::warn(config.path + ": " + names + " spins idly about the line through spherical joints " +
+                   quoted(m.joints[static_cast<std::size_t>(spin.joint)].name) + " and " +
+                   quoted(m.joints[static_cast<std::size_t>(spin.other_joint)].name) + ", which carry no moment about it, but " +
+                   reasons + " (at step 1): the hold on the spin supplies that moment, and the reactions show it as "
+                   "the effort of a passive ball (README \"Idle freedoms\")");
+    }
+}
+
 RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, VectorX& qdd,
                     StepSink& sink, const std::atomic<int>* stop, std::atomic<int>* steps_done)
 {
@@ -632,6 +686,7 @@ RunOutcome runSteps(const RunParts& run, Data& data, VectorX& q, VectorX& qd, Ve
   const StartPose first = findStart(run, data, q, qd, qdd);
   outcome.mobility = first.mobility;
   if (!outcome.mobility) throw InputError(config.path + ": " + startText(run, first));
+  warnUnbalancedSpins(config, first.q);
   if (const int s = stop ? stop->load(std::memory_order_relaxed) : 0) {  // nothing begun, nothing written
     outcome.stop_signal = s;
     outcome.failed_step = 1;
@@ -927,6 +982,7 @@ std::string describeTopology(const RunConfig& config)
   const detail::RunParts run(config);
   const detail::StartPose sp = detail::findStart(run, data, q, qd, qdd, true);
   const MobilityReport& r = sp.mobility;
+  if (r && sp.closed) detail::warnUnbalancedSpins(config, sp.q);
   if (r && sp.closed)
     s << "degrees of freedom: " << a.driven_variables.size()
       << " (the driven variables; the loops determine the " << a.unknown_variables.size()

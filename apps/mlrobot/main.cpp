@@ -50,11 +50,16 @@ enum ExitCode { Success = 0, Internal = 1, Usage = 2, InvalidInput = 3, Numerica
 /// loadRunConfig, then what the readers skipped or defaulted on stderr, one line each:
 /// "mlrobot: warning: FILE: line N: what" (none when the configuration is refused: the error
 /// line alone says why).
+void printWarnings(const mixedloop::WarningCollector& warnings)
+{
+  for (const auto& w : warnings.warnings()) std::cerr << "mlrobot: warning: " << w << "\n";
+}
+
 mixedloop::RunConfig loadConfig(const std::string& path)
 {
   mixedloop::WarningCollector warnings;
   mixedloop::RunConfig config = mixedloop::loadRunConfig(path);
-  for (const auto& w : warnings.warnings()) std::cerr << "mlrobot: warning: " << w << "\n";
+  printWarnings(warnings);
   return config;
 }
 
@@ -282,7 +287,12 @@ int main(int argc, char** argv)
     if (run->parsed() || report->parsed()) installSignalHandlers();
     const mixedloop::RunConfig config = loadConfig(config_path);
     if (check->parsed()) {
-      std::cout << mixedloop::describeTopology(config);
+      {
+        mixedloop::WarningCollector warnings;  // what the analysis of the start found (idle rods)
+        const std::string topology = mixedloop::describeTopology(config);
+        printWarnings(warnings);
+        std::cout << topology;
+      }
       const mixedloop::StartCheck start = mixedloop::checkStart(config);
       if (!start.mobility) throw mixedloop::InputError(config.path + ": " + start.message);
       if (!start.closed) {  // no verdict without a closed pose: a numerical failure, as `run` would give
@@ -297,7 +307,9 @@ int main(int argc, char** argv)
     // why); not after a signal. Returns the exit code. `after_run`: the run's own message of a
     // numerical failure is already on stderr.
     const auto writeReport = [&](bool after_run) {
+      mixedloop::WarningCollector warnings;
       const mixedloop::Report r = mixedloop::writeReport(config, dir, {}, &g_stop);
+      if (!after_run) printWarnings(warnings);  // after `run`, printed with its summary already
       const std::string file = (std::filesystem::path(dir) / mixedloop::reportFileName()).string();
       if (r.outcome.stop_signal != 0) {
         std::cerr << "mlrobot: error: " << config.path << ": " << r.outcome.message << "; " << file
@@ -324,8 +336,11 @@ int main(int argc, char** argv)
     std::atomic<int> steps_done{0};
     mixedloop::RunOutcome outcome;
     {
+      mixedloop::WarningCollector warnings;
       Progress progress(config.steps, steps_done);
       outcome = mixedloop::runAnalysis(config, dir, &g_stop, &steps_done);
+      progress.finish();
+      printWarnings(warnings);
     }
     // The summary line, on every run that began: what the complete steps reached.
     const std::string every =

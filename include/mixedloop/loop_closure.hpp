@@ -562,11 +562,16 @@ S correctionSize(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, const Grou
 }
 
 /// J_u with each loop's rows turned from k's frame into the orientation of the loop's ancestor
-/// link (in out), so that J_u at two poses can be compared. Written out: the matrices are a few rows and columns.
+/// link (in out), so that J_u at two poses can be compared; the idle spins' rows (dot products,
+/// of no frame) as they are. Written out: the matrices are a few rows and columns.
 template <typename S>
 void orientedJacobian(const ModelTpl<S>& model, const LoopGroupTpl<S>& mg, const DataTpl<S>& data,
                       const MatrixXTpl<S>& ju, MatrixXTpl<S>& out)
 {
+  if (!mg.idle_spins.empty()) {
+    const auto n = static_cast<Eigen::Index>(mg.idle_spins.size());
+    out.bottomRows(n) = ju.bottomRows(n);
+  }
   for (std::size_t li = 0; li < mg.loops.size(); ++li) {
     const auto& loop = model.loops[static_cast<std::size_t>(mg.loops[li])];
     const Eigen::Index row = 6 * static_cast<Eigen::Index>(li);

@@ -425,3 +425,23 @@ TEST_CASE("a 6-SPS Gough-Stewart platform: mlrobot check names its six idle leg 
   CHECK(closest > 1e-3);
   std::printf("6-SPS Stewart platform: %zu branches, platform poses at least %.3g apart\n", a.poses.size(), closest);
 }
+
+TEST_CASE("an idle rod whose mass is off its line, or that carries a load with a moment about it, gets a warning")
+{
+  // Two balls carry no moment about the rod's line: the hold supplies it (README "Idle freedoms").
+  const std::string heavy = std::string(MIXEDLOOP_SOURCE_DIR) + "/tests/data/idle/rssr_heavy_coupler.json";
+  for (const char* cmd : {"check", "run"}) {
+    INFO(cmd);
+    const auto r = mlrobot({cmd, heavy}, std::string("heavy_") + cmd);
+    CHECK(r.exit_code == 0);
+    CHECK(has(r.err, "mlrobot: warning: " + heavy + ": 'coupler' spins idly about the line through spherical joints "
+                                                    "'j2' and 'j3', which carry no moment about it, but the centre of "
+                                                    "mass of 'coupler' is "));
+    CHECK(has(r.err, "'coupler' has a moment of inertia "));
+    CHECK(has(r.err, "load 1 has a moment "));
+  }
+  // The thin legs of the 6-SPS platform need none: no warning.
+  const auto ok = mlrobot({"check", std::string(MIXEDLOOP_SOURCE_DIR) + "/data/examples/stewart_sps.json"}, "stewart_quiet");
+  CHECK(ok.exit_code == 0);
+  CHECK(!has(ok.err, "warning"));
+}

@@ -200,6 +200,7 @@ Vector3 followFourBar(bool cut_at_b, bool spherical_at_b)
   for (int step = 1; step <= run.steps; ++step) {
     INFO("step " << step);
     REQUIRE(runKinematics(r, run, step, data, q, qd, qdd));
+    CHECK(!data.loops[0].change_point);  // the crank turns on one assembly branch
     const double theta = q[r.var("j1")], td = qd[r.var("j1")], tdd = qdd[r.var("j1")];
     const PointState pin = pointState(m, data, rocker, Vector3::Zero());  // the rocker's frame is at B
     const double phi = rockerAngle(g, pin.position);

@@ -59,6 +59,7 @@ TEST_CASE("6-UPS and 6-SPS Gough-Stewart platforms follow a platform motion driv
         qdd[v] = legs.ldd[static_cast<std::size_t>(i)];
       }
       REQUIRE(analyzeKinematics(m, r.task, data, q, qd, qdd));
+      CHECK(!data.loops[0].change_point);
       const PointState c = pointState(m, data, platform, Vector3::Zero());
       const Matrix3 rot = data.oMi[static_cast<std::size_t>(platform)].linear();
       const double eq = std::max((c.position - pm.c).norm(), (rot - pm.rot).norm());
@@ -176,6 +177,7 @@ TEST_CASE("a delta robot driven by its motors against an independent forward kin
       qdd[v] = s.thetadd[i];
     }
     REQUIRE(analyzeKinematics(m, r.task, data, q, qd, qdd));
+    CHECK(!data.loops[0].change_point);
     const PlatformState ref = deltaForward(g, s, guess);
     guess = ref.p;
     const PointState c = pointState(m, data, platform, Vector3::Zero());
@@ -226,6 +228,8 @@ TEST_CASE("a leg with an S-S rod: the same tables with spherical joints as with 
     INFO("step " << step);
     REQUIRE(runKinematics(s, rs, step, ds, qs, qds, qdds));
     REQUIRE(runKinematics(t, rt, step, dt, qt, qdt, qddt));
+    CHECK(!ds.loops[0].change_point);
+    CHECK(!dt.loops[0].change_point);
     computeDynamics(ms, s.task, ds, s.loads);
     computeDynamics(mt, t.task, dt, t.loads);
     for (const char* joint : {"hip", "knee", "motor"}) {
